@@ -1,0 +1,145 @@
+"""Physical parameters as frozen dataclasses (SI units, the paper's defaults).
+
+Values come from section 4 of the seed paper: the quarter car of its ref. [13] and the modified
+Bouc-Wen fit of the Lord RD-1005-1 damper (Table 1, ref. [14]). Derived quantities are properties,
+never stored copies, so a ``dataclasses.replace`` can never leave them stale.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+GRAVITY = 9.80665  # m/s², standard gravity
+
+
+def _check_positive(obj: object, *names: str) -> None:
+    for name in names:
+        value = getattr(obj, name)
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            raise ValueError(f"{type(obj).__name__}.{name} must be a positive finite number, got {value!r}")
+
+
+def _check_non_negative(obj: object, *names: str) -> None:
+    for name in names:
+        value = getattr(obj, name)
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+            raise ValueError(f"{type(obj).__name__}.{name} must be a non-negative finite number, got {value!r}")
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """Quarter-car masses and stiffnesses (paper section 4, from its ref. [13])."""
+
+    body_mass: float = 240.0  # M_B, kg (sprung mass: body and passengers)
+    wheel_mass: float = 36.0  # M_W, kg (unsprung mass)
+    spring_stiffness: float = 16000.0  # k_s, N/m (suspension spring)
+    tire_stiffness: float = 160000.0  # k_t, N/m (tire; tire damping neglected as in the paper)
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "body_mass", "wheel_mass", "spring_stiffness", "tire_stiffness")
+
+    @property
+    def static_tire_load(self) -> float:
+        """(M_B + M_W)·g, N: the static wheel load that DTL is compared with."""
+        return (self.body_mass + self.wheel_mass) * GRAVITY
+
+    @property
+    def body_frequency_hz(self) -> float:
+        """Undamped body-bounce frequency with the series spring–tire stiffness, Hz."""
+        k = self.spring_stiffness * self.tire_stiffness / (self.spring_stiffness + self.tire_stiffness)
+        return math.sqrt(k / self.body_mass) / (2 * math.pi)
+
+    @property
+    def wheel_frequency_hz(self) -> float:
+        """Undamped wheel-hop frequency (body held still), Hz."""
+        return math.sqrt((self.spring_stiffness + self.tire_stiffness) / self.wheel_mass) / (2 * math.pi)
+
+
+@dataclass(frozen=True)
+class PassiveDamperParams:
+    """Conventional viscous damper, eq. 29: f_d = c·(ẋ_B − ẋ_W)."""
+
+    damping: float = 1080.0  # c, N·s/m
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "damping")
+
+
+@dataclass(frozen=True)
+class MRDamperParams:
+    """Modified Bouc-Wen MR damper, eqs. 22–28, Table 1 (Lord RD-1005-1 fit of the paper's ref. [14]).
+
+    α, c0 and c1 are affine in the filtered voltage U (eqs. 25–27); U follows the command v through
+    the first-order filter U̇ = −σ(U − v) (eq. 28). The Bouc-Wen exponent n is 2 in Table 1, so
+    β and γ are in 1/m² and z in metres.
+    """
+
+    c0a: float = 784.0  # N·s/m, c0 at 0 V
+    c0b: float = 1803.0  # N·s/(m·V), c0 slope in U
+    k0: float = 3610.0  # N/m, stiffness that controls the high-velocity stiffness
+    c1a: float = 14649.0  # N·s/m, c1 at 0 V (the low-velocity roll-off dashpot)
+    c1b: float = 34622.0  # N·s/(m·V), c1 slope in U
+    k1: float = 840.0  # N/m, accumulator stiffness
+    x0: float = 0.0908  # m, accumulator initial displacement (preload k1·x0, balanced at equilibrium)
+    alpha_a: float = 12441.0  # N/m, α at 0 V
+    alpha_b: float = 38430.0  # N/(m·V), α slope in U
+    gamma: float = 136320.0  # 1/m², Bouc-Wen γ (multiplies |ẋ−ẏ|·z|z|^(n−1), Spencer's convention)
+    beta: float = 2059020.0  # 1/m², Bouc-Wen β (multiplies (ẋ−ẏ)|z|^n)
+    A: float = 58.0  # dimensionless, Bouc-Wen A (δ in eq. 24)
+    n: float = 2.0  # dimensionless, Bouc-Wen exponent
+    sigma: float = 190.0  # 1/s, rate of the rheological first-order filter (eq. 28)
+    v_min: float = 0.0  # V, lowest admissible command
+    v_max: float = 2.0  # V, highest admissible command
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "c0a", "c1a", "alpha_a", "A", "n", "sigma")
+        _check_non_negative(self, "c0b", "c1b", "k0", "k1", "x0", "alpha_b", "v_min", "v_max")
+        for name in ("gamma", "beta"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value)):
+                raise ValueError(f"MRDamperParams.{name} must be finite, got {value!r}")
+        if self.beta + self.gamma <= 0:
+            raise ValueError(
+                f"MRDamperParams needs beta + gamma > 0 for a bounded hysteresis, got beta={self.beta!r}, "
+                f"gamma={self.gamma!r}"
+            )
+        if self.v_max <= self.v_min:
+            raise ValueError(f"MRDamperParams.v_max must exceed v_min, got v_min={self.v_min!r}, v_max={self.v_max!r}")
+
+    @property
+    def z_max(self) -> float:
+        """Bound of the hysteretic variable, (A/(β+γ))^(1/n), m (5.14 mm for Table 1)."""
+        return (self.A / (self.beta + self.gamma)) ** (1.0 / self.n)
+
+    @property
+    def preload(self) -> float:
+        """Accumulator preload k1·x0, N (carried by the static equilibrium)."""
+        return self.k1 * self.x0
+
+    def c0(self, u: float) -> float:
+        """c0(U) = c0a + c0b·U, N·s/m (eq. 27)."""
+        return self.c0a + self.c0b * u
+
+    def c1(self, u: float) -> float:
+        """c1(U) = c1a + c1b·U, N·s/m (eq. 26)."""
+        return self.c1a + self.c1b * u
+
+    def alpha(self, u: float) -> float:
+        """α(U) = α_a + α_b·U, N/m (eq. 25)."""
+        return self.alpha_a + self.alpha_b * u
+
+    def check_voltage(self, v: float, what: str = "voltage") -> float:
+        """Return ``v`` as a float, or raise ``ValueError`` naming it if it is outside [v_min, v_max]."""
+        try:
+            value = float(v)
+        except (TypeError, ValueError):
+            raise ValueError(f"{what} must be a number, got {v!r}") from None
+        if not math.isfinite(value) or not (self.v_min <= value <= self.v_max):
+            raise ValueError(f"{what} must be finite and within [{self.v_min}, {self.v_max}] V, got {v!r}")
+        return value
+
+
+def as_dict(params: object) -> dict[str, float]:
+    """Field name → value for any parameter dataclass (for configs and run records)."""
+    return {f.name: getattr(params, f.name) for f in fields(params)}  # type: ignore[arg-type]

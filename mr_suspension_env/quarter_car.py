@@ -1,0 +1,112 @@
+"""The 2-DOF quarter car of the paper's section 4 (eqs. 20–29) with an MR or a passive damper.
+
+Conventions (design.md): upward positive; coordinates about static equilibrium, so gravity and the
+accumulator preload k1·x0 are balanced before t = 0 and cause no start-up transient;
+SWS = x_B − x_W (extension positive); DTL = k_t·(x_r − x_W) (tire force change, compression positive);
+the damper force f_d is the change about equilibrium and acts on the body downward when positive
+(eq. 20: M_B·ẍ_B + k_s·(x_B − x_W) + f_d = 0).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import kernel
+from .params import MRDamperParams, PassiveDamperParams, VehicleParams
+
+DAMPER_NAMES = ("mr", "passive")
+
+
+@dataclass(frozen=True)
+class QuarterCar:
+    """A quarter car: vehicle parameters and one damper (``"mr"`` or ``"passive"``)."""
+
+    vehicle: VehicleParams = field(default_factory=VehicleParams)
+    damper: str = "mr"
+    mr: MRDamperParams = field(default_factory=MRDamperParams)
+    passive: PassiveDamperParams = field(default_factory=PassiveDamperParams)
+
+    def __post_init__(self) -> None:
+        if self.damper not in DAMPER_NAMES:
+            raise ValueError(f"unknown damper {self.damper!r}; choose one of {', '.join(DAMPER_NAMES)}")
+        if self.damper == "mr" and self.mr.n != 2.0:
+            # The exact stroke map of the kernel is the n = 2 Riccati solution (Table 1 has n = 2).
+            raise ValueError(f"the quarter-car kernel supports Bouc-Wen n = 2 (Table 1), got n={self.mr.n!r}")
+
+    @property
+    def packed(self) -> np.ndarray:
+        """Parameters packed for :mod:`kernel` (a fresh float64 array; layout in ``kernel.P_*``)."""
+        v, d, c = self.vehicle, self.mr, self.passive
+        p = np.zeros(kernel.N_PARAMS)
+        p[kernel.P_MB] = v.body_mass
+        p[kernel.P_MW] = v.wheel_mass
+        p[kernel.P_KS] = v.spring_stiffness
+        p[kernel.P_KT] = v.tire_stiffness
+        p[kernel.P_KIND] = kernel.KIND_MR if self.damper == "mr" else kernel.KIND_PASSIVE
+        p[kernel.P_C] = c.damping
+        p[kernel.P_C0A], p[kernel.P_C0B], p[kernel.P_K0] = d.c0a, d.c0b, d.k0
+        p[kernel.P_C1A], p[kernel.P_C1B], p[kernel.P_K1] = d.c1a, d.c1b, d.k1
+        p[kernel.P_ALA], p[kernel.P_ALB], p[kernel.P_A] = d.alpha_a, d.alpha_b, d.A
+        p[kernel.P_BPOS], p[kernel.P_BNEG] = d.beta + d.gamma, d.beta - d.gamma
+        p[kernel.P_SIGMA] = d.sigma
+        return p
+
+    @property
+    def v_max(self) -> float:
+        return self.mr.v_max
+
+    @property
+    def v_min(self) -> float:
+        return self.mr.v_min
+
+    def initial_state(self, voltage: float = 0.0) -> np.ndarray:
+        """At rest at equilibrium: y = x_B (no k0 spring force), z = 0, U = the initial command.
+
+        Starting U at the command puts the fluid at rheological equilibrium at t = 0.
+        """
+        state = np.zeros(kernel.N_STATE)
+        state[6] = voltage
+        return state
+
+    # --- reference right-hand side (plain Python; for scipy's solvers and the tests) -----------------
+    def rhs(self, state: np.ndarray, voltage: float, x_road: float) -> np.ndarray:
+        """d/dt of the 7-entry state, written straight from eqs. 20–29 (no stiffness tricks)."""
+        xb, vb, xw, vw, y, z, u = state
+        v, d = self.vehicle, self.mr
+        sws = xb - xw
+        if self.damper == "mr":
+            c0, c1, alpha = d.c0(u), d.c1(u), d.alpha(u)
+            yd = (alpha * z + c0 * vb + c1 * vw + d.k0 * (xb - y)) / (c0 + c1)  # eq. 23
+            r = vb - yd
+            zd = -d.gamma * abs(r) * z * abs(z) ** (d.n - 1) - d.beta * r * abs(z) ** d.n + d.A * r  # eq. 24
+            fd = c1 * (yd - vw) + d.k1 * sws  # eq. 22 about equilibrium
+            ud = -d.sigma * (u - voltage)  # eq. 28
+        else:
+            yd = zd = 0.0
+            fd = self.passive.damping * (vb - vw)  # eq. 29
+            ud = -d.sigma * (u - voltage)
+        ab = (-v.spring_stiffness * sws - fd) / v.body_mass  # eq. 20
+        aw = (v.spring_stiffness * sws + fd + v.tire_stiffness * (x_road - xw)) / v.wheel_mass  # eq. 21
+        return np.array([vb, ab, vw, aw, yd, zd, ud])
+
+    def reference_rhs(
+        self, voltage: Callable[[float], float], road: Callable[[float], float]
+    ) -> Callable[[float, np.ndarray], np.ndarray]:
+        """``f(t, state)`` for ``scipy.integrate.solve_ivp`` with a voltage schedule and a road."""
+        return lambda t, s: self.rhs(s, voltage(t), road(t))
+
+    def outputs(self, states: np.ndarray, voltages: np.ndarray, x_road: np.ndarray) -> dict[str, np.ndarray]:
+        """Output channels (as :data:`kernel.OUTPUT_NAMES`) for states of shape (T, 7), by :meth:`rhs`."""
+        cols: dict[str, list[float]] = {name: [] for name in kernel.OUTPUT_NAMES}
+        v = self.vehicle
+        for s, volt, xr in zip(states, voltages, x_road, strict=True):
+            d = self.rhs(s, volt, xr)
+            fd = -v.body_mass * d[1] - v.spring_stiffness * (s[0] - s[2])
+            row = (s[0], s[1], d[1], s[2], s[3], d[3], s[0] - s[2], s[1] - s[3],
+                   v.tire_stiffness * (xr - s[2]), fd, s[4], s[5], s[6])  # fmt: skip
+            for name, value in zip(kernel.OUTPUT_NAMES, row, strict=True):
+                cols[name].append(value)
+        return {name: np.asarray(values) for name, values in cols.items()}

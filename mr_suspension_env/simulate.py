@@ -1,0 +1,153 @@
+"""``simulate()``: one quarter car over a road, through the shared kernel, as a record of arrays."""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+import numpy as np
+
+from . import kernel
+from .quarter_car import QuarterCar
+from .roads import Road
+
+DEFAULT_MAX_SUBSTEP = 0.005  # s; the accuracy tests hold at this substep (see tests/test_accuracy.py)
+
+CSV_COLUMNS = (
+    "t", "x_road", "x_body", "v_body", "a_body", "x_wheel", "v_wheel", "sws", "dtl",
+    "damper_force", "damper_velocity", "voltage_command", "voltage_filtered",
+)  # fmt: skip
+
+
+class SimulationDiverged(FloatingPointError):
+    """The state went non-finite; the message gives the time and the last finite state."""
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Time histories in SI units, one entry per output sample (t = 0, dt, …, duration).
+
+    sws = x_body − x_wheel; dtl = k_t·(x_road − x_wheel) (compression positive); damper_force is the
+    change about static equilibrium; voltage_command is the command held from that sample on.
+    ``y`` and ``z`` are the modified Bouc-Wen internal states (zero for the passive damper).
+    """
+
+    t: np.ndarray
+    x_road: np.ndarray
+    x_body: np.ndarray
+    v_body: np.ndarray
+    a_body: np.ndarray
+    x_wheel: np.ndarray
+    v_wheel: np.ndarray
+    sws: np.ndarray
+    dtl: np.ndarray
+    damper_force: np.ndarray
+    damper_velocity: np.ndarray
+    voltage_command: np.ndarray
+    voltage_filtered: np.ndarray
+    y: np.ndarray
+    z: np.ndarray
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write the :data:`CSV_COLUMNS` with a header row."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        columns = [getattr(self, name) for name in CSV_COLUMNS]
+        with path.open("w", newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(CSV_COLUMNS)
+            writer.writerows(zip(*(np.char.mod("%.10g", c) for c in columns), strict=True))
+        return path
+
+    def as_dict(self) -> dict[str, np.ndarray]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+def _positive(value: float, name: str) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a positive number, got {value!r}") from None
+    if not (math.isfinite(x) and x > 0):
+        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+    return x
+
+
+def substeps(interval: float, max_substep: float) -> int:
+    """Number of equal substeps of at most ``max_substep`` that make up ``interval``."""
+    return max(1, math.ceil(interval / max_substep - 1e-9))
+
+
+def road_samples(road: Road, t0: float, interval: float, m: int, n_intervals: int) -> np.ndarray:
+    """Road height at every half substep of ``n_intervals`` intervals from ``t0`` (kernel layout)."""
+    t = t0 + np.arange(2 * m * n_intervals + 1) * (interval / (2 * m))
+    return road.position(t)
+
+
+def simulate(
+    road: Road,
+    car: QuarterCar | None = None,
+    voltage: float | np.ndarray = 0.0,
+    duration: float = 5.0,
+    dt: float = 0.001,
+    max_substep: float = DEFAULT_MAX_SUBSTEP,
+) -> SimulationResult:
+    """Simulate ``car`` (default: Table 1 MR car) on ``road`` for ``duration`` s, sampled every ``dt`` s.
+
+    ``voltage`` is a constant command or one command per output interval (zero-order hold over each).
+    The passive damper ignores it. Raises ``ValueError`` on bad input and :class:`SimulationDiverged`
+    if the state goes non-finite.
+    """
+    car = car if car is not None else QuarterCar()
+    duration = _positive(duration, "duration")
+    dt = _positive(dt, "dt")
+    max_substep = _positive(max_substep, "max_substep")
+    n = round(duration / dt)
+    if n < 1 or not math.isclose(n * dt, duration, rel_tol=1e-9, abs_tol=1e-12):
+        raise ValueError(f"duration ({duration!r}) must be a whole number of dt ({dt!r}) intervals")
+    volts = np.broadcast_to(np.asarray(voltage, dtype=float), (n,)).copy() if np.ndim(voltage) == 0 else (
+        np.asarray(voltage, dtype=float)
+    )
+    if volts.shape != (n,):
+        raise ValueError(f"voltage must be a number or an array of {n} commands, got shape {volts.shape}")
+    if car.damper == "passive":
+        volts = np.zeros(n)
+    else:
+        bad = ~np.isfinite(volts) | (volts < car.v_min) | (volts > car.v_max)
+        if bad.any():
+            raise ValueError(
+                f"voltage must be finite and within [{car.v_min}, {car.v_max}] V, got {volts[bad][0]!r}"
+            )
+    m = substeps(dt, max_substep)
+    params = car.packed
+    state = car.initial_state(volts[0])[None, :]
+    xr = road_samples(road, 0.0, dt, m, n)
+    rec = np.empty((1, n + 1, kernel.N_OUT))
+    kernel.observe(state, xr[:1], params, rec[:, 0])
+    _, bad_k = kernel.rollout(state, volts[None, :], xr[None, :], dt / m, m, params, out=rec[:, 1:])
+    if bad_k[0] >= 0:
+        t_bad = bad_k[0] * dt
+        raise SimulationDiverged(
+            f"state became non-finite between t={t_bad:.6g} s and t={t_bad + dt:.6g} s; "
+            f"last finite state [x_B, v_B, x_W, v_W, y, z, U] = {state[0].tolist()}"
+        )
+    out = dict(zip(kernel.OUTPUT_NAMES, rec[0].T, strict=True))
+    return SimulationResult(
+        t=np.arange(n + 1) * dt,
+        x_road=xr[:: 2 * m],
+        x_body=out["x_body"],
+        v_body=out["v_body"],
+        a_body=out["a_body"],
+        x_wheel=out["x_wheel"],
+        v_wheel=out["v_wheel"],
+        sws=out["sws"],
+        dtl=out["dtl"],
+        damper_force=out["damper_force"],
+        damper_velocity=out["damper_velocity"],
+        voltage_command=np.append(volts, volts[-1]),
+        voltage_filtered=out["voltage_filtered"],
+        y=out["y"],
+        z=out["z"],
+    )
