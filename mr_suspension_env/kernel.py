@@ -26,13 +26,17 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from numba import njit, prange
 
 # Layout of the packed parameter vector (see ``quarter_car.QuarterCar.packed``).
 P_MB, P_MW, P_KS, P_KT, P_KIND, P_C, P_C0A, P_C0B, P_K0, P_C1A, P_C1B, P_K1 = range(12)
-P_ALA, P_ALB, P_A, P_BPOS, P_BNEG, P_SIGMA = range(12, 18)
-N_PARAMS = 18
+P_ALA, P_ALB, P_A, P_SIGMA = range(12, 16)
+# Riccati constants of the exact z map: k = √(A/|b|), w = √(A·|b|) for b₊ = β+γ and b₋ = β−γ.
+P_KPOS, P_WPOS, P_KNEG, P_WNEG, P_BNEG_KIND = range(16, 21)
+P_INV_MB, P_INV_MW = 21, 22  # 1/M_B, 1/M_W: multiplications in the hot loop
+N_PARAMS = 23
 KIND_PASSIVE = 0.0
 KIND_MR = 1.0
 
@@ -46,69 +50,70 @@ N_OUT = len(OUTPUT_NAMES)
 
 
 @njit(cache=True, inline="always")
-def _riccati_up(z0: float, ds: float, a: float, b: float) -> float:
-    """Exact solution of dz/ds = a − b·z² after ``ds`` ≥ 0, from ``z0`` (any sign of b)."""
-    if b > 0.0:
-        k = math.sqrt(a / b)
-        w = math.sqrt(a * b)
-        u = z0 / k
-        if u < 1.0:
-            return k * math.tanh(w * ds + math.atanh(u))
-        if u == 1.0:
-            return k
-        return k / math.tanh(w * ds + math.atanh(1.0 / u))  # above the fixed point: coth form
-    if b == 0.0:
-        return z0 + a * ds
-    k = math.sqrt(-a / b)
-    w = math.sqrt(-a * b)
-    return k * math.tan(w * ds + math.atan(z0 / k))
+def _riccati_step(u: float, x: float) -> float:
+    """tanh(x + atanh u) for x ≥ 0, with E = e^(2x): (u(E+1) + E − 1)/(E + 1 + u(E − 1)).
+
+    The addition formula with tanh x = (E − 1)/(E + 1), folded into one division; for u > 1 the same
+    expression is coth(x + acoth u), the solution above the fixed point. Absolute error ~1e-16.
+    """
+    if x > 20.0:
+        return 1.0  # tanh(x) = 1 to double precision; also keeps e^(2x) from overflowing
+    e = math.exp(2.0 * x)
+    return (u * (e + 1.0) + e - 1.0) / (e + 1.0 + u * (e - 1.0))
 
 
 @njit(cache=True, inline="always")
-def _riccati_time_to_zero(z0: float, a: float, b: float) -> float:
-    """Stroke needed to bring z from ``z0`` < 0 up to 0 under dz/ds = a − b·z²."""
-    if b > 0.0:
-        k = math.sqrt(a / b)
-        u = z0 / k
-        if u <= -1.0:
-            return math.inf  # at or below the repelling fixed point −k: z never reaches 0
-        return -math.atanh(u) / math.sqrt(a * b)
-    if b == 0.0:
-        return -z0 / a
-    k = math.sqrt(-a / b)
-    return -math.atan(z0 / k) / math.sqrt(-a * b)
-
-
-@njit(cache=True)
-def bouc_wen_z(z0: float, ds: float, a: float, b_pos: float, b_neg: float) -> float:
+def bouc_wen_z(z0: float, ds: float, p) -> float:
     """z after an internal-stroke increment ``ds`` from ``z0`` (n = 2), exactly.
 
-    dz/ds = a − b_pos·z² where z and ds share a sign, a − b_neg·z² where they do not
-    (b_pos = β + γ, b_neg = β − γ). Odd symmetry z → −z, s → −s maps ds < 0 onto ds > 0.
+    dz/ds = A − b₊·z² where z and ds share a sign, A − b₋·z² where they do not (b₊ = β + γ,
+    b₋ = β − γ). With k = √(A/b), w = √(A·b) the solution from z0 is k·tanh(w·s + atanh(z0/k)), written
+    through the addition formula so one tanh serves a whole stage. Odd symmetry (z, s) → (−z, −s)
+    maps ds < 0 onto ds > 0.
     """
-    sign = 1.0
-    if ds < 0.0:
-        sign = -1.0
-        z0 = -z0
-        ds = -ds
-    if z0 < 0.0:
-        s0 = _riccati_time_to_zero(z0, a, b_neg)
-        if ds < s0:
-            return sign * _riccati_up(z0, ds, a, b_neg)
+    sign = math.copysign(1.0, ds)  # branch-free: the sign of ds flips often on a road
+    z0 *= sign
+    ds *= sign
+    if z0 < 0.0:  # z rises towards 0 on the b₋ branch first
+        kind = p[P_BNEG_KIND]
+        k = p[P_KNEG]
+        w = p[P_WNEG]
+        if kind > 0.0:
+            u = z0 / k
+            e = math.exp(2.0 * w * ds)
+            if e - 1.0 < -u * (e + 1.0):  # tanh(w·ds) < −u: z stays below 0
+                return sign * k * (u * (e + 1.0) + e - 1.0) / (e + 1.0 + u * (e - 1.0))
+            s0 = math.atanh(-u) / w
+        elif kind < 0.0:  # β < γ: dz/ds = A + |b₋|·z², tan form
+            s0 = math.atan(-z0 / k) / w
+            if ds < s0:
+                u = z0 / k
+                t = math.tan(w * ds)
+                return sign * k * (u + t) / (1.0 - u * t)
+        else:  # β = γ: dz/ds = A
+            s0 = -z0 / p[P_A]
+            if ds < s0:
+                return sign * (z0 + p[P_A] * ds)
         ds -= s0
         z0 = 0.0
-    return sign * _riccati_up(z0, ds, a, b_pos)
+    return sign * p[P_KPOS] * _riccati_step(z0 / p[P_KPOS], p[P_WPOS] * ds)
 
 
 @njit(cache=True, inline="always")
-def _rates(xb, vb, xw, vw, y, z, u, xr, p):
+def _coefficients(u, p):
+    """(c0, c1, α, 1/(c0 + c1)) at filtered voltage U (eqs. 25–27)."""
+    c0 = p[P_C0A] + p[P_C0B] * u
+    c1 = p[P_C1A] + p[P_C1B] * u
+    return c0, c1, p[P_ALA] + p[P_ALB] * u, 1.0 / (c0 + c1)
+
+
+@njit(cache=True, inline="always")
+def _rates(xb, vb, xw, vw, y, z, coef, xr, p):
     """(a_B, a_W, ẏ, r, f_d) for one car: eqs. 20–23 (MR) or 20, 21, 29 (passive)."""
     sws = xb - xw
     if p[P_KIND] == KIND_MR:
-        c0 = p[P_C0A] + p[P_C0B] * u
-        c1 = p[P_C1A] + p[P_C1B] * u
-        alpha = p[P_ALA] + p[P_ALB] * u
-        yd = (alpha * z + c0 * vb + c1 * vw + p[P_K0] * (xb - y)) / (c0 + c1)
+        c0, c1, alpha, inv = coef
+        yd = (alpha * z + c0 * vb + c1 * vw + p[P_K0] * (xb - y)) * inv
         # The preload −k1·x0 of eq. 22 is constant and carried by the static equilibrium.
         fd = c1 * (yd - vw) + p[P_K1] * sws
         r = vb - yd
@@ -116,92 +121,117 @@ def _rates(xb, vb, xw, vw, y, z, u, xr, p):
         yd = 0.0
         r = 0.0
         fd = p[P_C] * (vb - vw)
-    ab = (-p[P_KS] * sws - fd) / p[P_MB]
-    aw = (p[P_KS] * sws + fd + p[P_KT] * (xr - xw)) / p[P_MW]
+    ab = (-p[P_KS] * sws - fd) * p[P_INV_MB]
+    aw = (p[P_KS] * sws + fd + p[P_KT] * (xr - xw)) * p[P_INV_MW]
     return ab, aw, yd, r, fd
 
 
 @njit(cache=True, inline="always")
-def _record(o, xb, vb, xw, vw, y, z, u, xr, p):
-    """Write the output record (:data:`OUTPUT_NAMES`) of one car's state into ``o``."""
-    ab, aw, _, _, fd = _rates(xb, vb, xw, vw, y, z, u, xr, p)
+def _record(o, xb, vb, ab, xw, vw, aw, fd, y, z, u, xr, p):
+    """Write the output record (:data:`OUTPUT_NAMES`) of one car into ``o``."""
     o[0], o[1], o[2], o[3], o[4], o[5] = xb, vb, ab, xw, vw, aw
     o[6], o[7], o[8], o[9] = xb - xw, vb - vw, p[P_KT] * (xr - xw), fd
     o[10], o[11], o[12] = y, z, u
 
 
+@njit(cache=True, inline="always")
+def _substep(xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1, v, xrm, xr1, h, e_half, mr, p):
+    """One RK4 substep of h on (x_B, v_B, x_W, v_W, y, s), z exact from the stroke map at every stage.
+
+    (ab1, aw1, yd1, r1) are the rates at the start (first-same-as-last: the caller passes the rates
+    this function returned for the previous substep). Returns the new state and its rates, f_d included.
+    """
+    h2 = 0.5 * h
+    u_mid = v + (u - v) * e_half
+    u_end = v + (u_mid - v) * e_half
+    coef_mid = _coefficients(u_mid, p)
+    vb2 = vb + h2 * ab1
+    vw2 = vw + h2 * aw1
+    z2 = bouc_wen_z(z, h2 * r1, p) if mr else z
+    ab2, aw2, yd2, r2, _ = _rates(xb + h2 * vb, vb2, xw + h2 * vw, vw2, y + h2 * yd1, z2, coef_mid, xrm, p)
+    vb3 = vb + h2 * ab2
+    vw3 = vw + h2 * aw2
+    z3 = bouc_wen_z(z, h2 * r2, p) if mr else z
+    ab3, aw3, yd3, r3, _ = _rates(xb + h2 * vb2, vb3, xw + h2 * vw2, vw3, y + h2 * yd2, z3, coef_mid, xrm, p)
+    vb4 = vb + h * ab3
+    vw4 = vw + h * aw3
+    z4 = bouc_wen_z(z, h * r3, p) if mr else z
+    coef_end = _coefficients(u_end, p)
+    ab4, aw4, yd4, r4, _ = _rates(xb + h * vb3, vb4, xw + h * vw3, vw4, y + h * yd3, z4, coef_end, xr1, p)
+    h6 = h / 6.0
+    xb += h6 * (vb + 2.0 * vb2 + 2.0 * vb3 + vb4)
+    xw += h6 * (vw + 2.0 * vw2 + 2.0 * vw3 + vw4)
+    vb += h6 * (ab1 + 2.0 * ab2 + 2.0 * ab3 + ab4)
+    vw += h6 * (aw1 + 2.0 * aw2 + 2.0 * aw3 + aw4)
+    y += h6 * (yd1 + 2.0 * yd2 + 2.0 * yd3 + yd4)
+    if mr:
+        z = bouc_wen_z(z, h6 * (r1 + 2.0 * r2 + 2.0 * r3 + r4), p)
+    ab, aw, yd, r, fd = _rates(xb, vb, xw, vw, y, z, coef_end, xr1, p)
+    return xb, vb, xw, vw, y, z, u_end, ab, aw, yd, r, fd
+
+
 @njit(cache=True)
-def _rollout_car(i, states, volts, road, h, m, p, out):
-    """Advance car ``i`` over all intervals; return the first interval that went non-finite, or −1."""
-    n_int = volts.shape[1]
-    a = p[P_A]
-    b_pos = p[P_BPOS]
-    b_neg = p[P_BNEG]
+def _rollout_block(i0, i1, states, volts, road, h, m, p, out, bad):
+    """Advance cars i0..i1−1 over all intervals; bad[i] = first non-finite interval of car i, or −1.
+
+    Cars are the innermost loop: their dependency chains are independent, so the processor overlaps
+    consecutive cars (one car's substep is a long serial chain of exp, division and multiply-adds).
+    """
     e_half = math.exp(-p[P_SIGMA] * 0.5 * h)
-    xb, vb, xw, vw, y, z, u = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
-                               states[i, 4], states[i, 5], states[i, 6])  # fmt: skip
-    for k in range(n_int):
-        v = volts[i, k]
+    mr = p[P_KIND] == KIND_MR
+    nb = i1 - i0
+    rates = np.empty((nb, 4))  # (a_B, a_W, ẏ, r) at each car's current state
+    start = np.empty((nb, N_STATE))  # state at the start of the interval, kept for a failure report
+    for c in range(nb):
+        i = i0 + c
+        bad[i] = -1
+        ab, aw, yd, r, _ = _rates(states[i, 0], states[i, 1], states[i, 2], states[i, 3], states[i, 4],
+                                  states[i, 5], _coefficients(states[i, 6], p), road[i, 0], p)
+        rates[c, 0], rates[c, 1], rates[c, 2], rates[c, 3] = ab, aw, yd, r
+    for k in range(volts.shape[1]):
+        for c in range(nb):
+            start[c] = states[i0 + c]
         for j in range(m):
             base = 2 * (k * m + j)
-            xr0 = road[i, base]
-            xrm = road[i, base + 1]
-            xr1 = road[i, base + 2]
-            u_mid = v + (u - v) * e_half
-            u_end = v + (u_mid - v) * e_half
-            # RK4 on (x_B, v_B, x_W, v_W, y, s); z from the exact stroke map at every stage.
-            ab1, aw1, yd1, r1, _ = _rates(xb, vb, xw, vw, y, z, u, xr0, p)
-            h2 = 0.5 * h
-            s2 = h2 * r1
-            ab2, aw2, yd2, r2, _ = _rates(xb + h2 * vb, vb + h2 * ab1, xw + h2 * vw, vw + h2 * aw1,
-                                          y + h2 * yd1, bouc_wen_z(z, s2, a, b_pos, b_neg), u_mid, xrm, p)
-            s3 = h2 * r2
-            vb3 = vb + h2 * ab2
-            vw3 = vw + h2 * aw2
-            ab3, aw3, yd3, r3, _ = _rates(xb + h2 * (vb + h2 * ab1), vb3, xw + h2 * (vw + h2 * aw1), vw3,
-                                          y + h2 * yd2, bouc_wen_z(z, s3, a, b_pos, b_neg), u_mid, xrm, p)
-            s4 = h * r3
-            vb4 = vb + h * ab3
-            vw4 = vw + h * aw3
-            ab4, aw4, yd4, r4, _ = _rates(xb + h * vb3, vb4, xw + h * vw3, vw4,
-                                          y + h * yd3, bouc_wen_z(z, s4, a, b_pos, b_neg), u_end, xr1, p)
-            h6 = h / 6.0
-            xb += h6 * (vb + 2.0 * (vb + h2 * ab1) + 2.0 * vb3 + vb4)
-            xw += h6 * (vw + 2.0 * (vw + h2 * aw1) + 2.0 * vw3 + vw4)
-            vb += h6 * (ab1 + 2.0 * ab2 + 2.0 * ab3 + ab4)
-            vw += h6 * (aw1 + 2.0 * aw2 + 2.0 * aw3 + aw4)
-            y += h6 * (yd1 + 2.0 * yd2 + 2.0 * yd3 + yd4)
-            if p[P_KIND] == KIND_MR:
-                z = bouc_wen_z(z, h6 * (r1 + 2.0 * r2 + 2.0 * r3 + r4), a, b_pos, b_neg)
-            u = u_end
-        if not (math.isfinite(xb) and math.isfinite(vb) and math.isfinite(xw) and math.isfinite(vw)
-                and math.isfinite(y) and math.isfinite(z)):
-            return k  # states[i] keeps the last finite state, for the caller's report
-        states[i, 0] = xb
-        states[i, 1] = vb
-        states[i, 2] = xw
-        states[i, 3] = vw
-        states[i, 4] = y
-        states[i, 5] = z
-        states[i, 6] = u
-        _record(out[i, k], xb, vb, xw, vw, y, z, u, road[i, 2 * (k + 1) * m], p)
-    return -1
+            last = j == m - 1
+            for c in range(nb):
+                i = i0 + c
+                if bad[i] >= 0:
+                    continue
+                xb, vb, xw, vw, y, z, u, ab, aw, yd, r, fd = _substep(
+                    states[i, 0], states[i, 1], states[i, 2], states[i, 3], states[i, 4], states[i, 5],
+                    states[i, 6], rates[c, 0], rates[c, 1], rates[c, 2], rates[c, 3], volts[i, k],
+                    road[i, base + 1], road[i, base + 2], h, e_half, mr, p,
+                )
+                states[i, 0], states[i, 1], states[i, 2], states[i, 3] = xb, vb, xw, vw
+                states[i, 4], states[i, 5], states[i, 6] = y, z, u
+                rates[c, 0], rates[c, 1], rates[c, 2], rates[c, 3] = ab, aw, yd, r
+                if last:
+                    if not (math.isfinite(xb) and math.isfinite(vb) and math.isfinite(xw) and math.isfinite(vw)
+                            and math.isfinite(y) and math.isfinite(z) and math.isfinite(ab)
+                            and math.isfinite(aw)):
+                        bad[i] = k
+                        states[i] = start[c]  # report the last finite state
+                        continue
+                    _record(out[i, k], xb, vb, ab, xw, vw, aw, fd, y, z, u, road[i, base + 2], p)
 
 
 @njit(cache=True)
 def _rollout_serial(states, volts, road, h, m, p, out, bad):
-    for i in range(states.shape[0]):
-        bad[i] = _rollout_car(i, states, volts, road, h, m, p, out)
+    _rollout_block(0, states.shape[0], states, volts, road, h, m, p, out, bad)
 
 
 @njit(cache=True, parallel=True)
-def _rollout_parallel(states, volts, road, h, m, p, out, bad):
-    for i in prange(states.shape[0]):
-        bad[i] = _rollout_car(i, states, volts, road, h, m, p, out)
+def _rollout_parallel(states, volts, road, h, m, p, out, bad, n_blocks):
+    n = states.shape[0]
+    for b in prange(n_blocks):
+        _rollout_block(b * n // n_blocks, (b + 1) * n // n_blocks, states, volts, road, h, m, p, out, bad)
 
 
 # Below this many cars the thread start-up of the parallel loop costs more than it saves.
 PARALLEL_MIN_CARS = 64
+# Cars per block of the parallel loop: small enough that a block's states stay in the L1 cache.
+BLOCK_CARS = 256
 
 
 def rollout(
@@ -227,8 +257,11 @@ def rollout(
     if out is None:
         out = np.empty((n, k, N_OUT))
     bad = np.empty(n, dtype=np.int64)
-    kernel = _rollout_parallel if n >= PARALLEL_MIN_CARS else _rollout_serial
-    kernel(states, volts, road, float(h), int(m), params, out, bad)
+    if n >= PARALLEL_MIN_CARS:
+        n_blocks = max(numba.get_num_threads(), -(-n // BLOCK_CARS))
+        _rollout_parallel(states, volts, road, float(h), int(m), params, out, bad, n_blocks)
+    else:
+        _rollout_serial(states, volts, road, float(h), int(m), params, out, bad)
     return out, bad
 
 
@@ -236,6 +269,8 @@ def rollout(
 def observe(states, road_now, p, out):
     """Output record (:data:`OUTPUT_NAMES`) of each car's current state, into ``out`` (N, 13)."""
     for i in range(states.shape[0]):
-        _record(out[i], states[i, 0], states[i, 1], states[i, 2], states[i, 3], states[i, 4],
-                states[i, 5], states[i, 6], road_now[i], p)
+        xb, vb, xw, vw, y, z, u = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
+                                   states[i, 4], states[i, 5], states[i, 6])  # fmt: skip
+        ab, aw, _, _, fd = _rates(xb, vb, xw, vw, y, z, _coefficients(u, p), road_now[i], p)
+        _record(out[i], xb, vb, ab, xw, vw, aw, fd, y, z, u, road_now[i], p)
     return out

@@ -9,8 +9,10 @@ the damper force f_d is the change about equilibrium and acts on the body downwa
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -36,22 +38,28 @@ class QuarterCar:
             # The exact stroke map of the kernel is the n = 2 Riccati solution (Table 1 has n = 2).
             raise ValueError(f"the quarter-car kernel supports Bouc-Wen n = 2 (Table 1), got n={self.mr.n!r}")
 
-    @property
+    @cached_property
     def packed(self) -> np.ndarray:
-        """Parameters packed for :mod:`kernel` (a fresh float64 array; layout in ``kernel.P_*``)."""
+        """Parameters packed for :mod:`kernel` (read-only float64; layout in ``kernel.P_*``)."""
         v, d, c = self.vehicle, self.mr, self.passive
         p = np.zeros(kernel.N_PARAMS)
         p[kernel.P_MB] = v.body_mass
         p[kernel.P_MW] = v.wheel_mass
         p[kernel.P_KS] = v.spring_stiffness
         p[kernel.P_KT] = v.tire_stiffness
+        p[kernel.P_INV_MB], p[kernel.P_INV_MW] = 1.0 / v.body_mass, 1.0 / v.wheel_mass
         p[kernel.P_KIND] = kernel.KIND_MR if self.damper == "mr" else kernel.KIND_PASSIVE
         p[kernel.P_C] = c.damping
         p[kernel.P_C0A], p[kernel.P_C0B], p[kernel.P_K0] = d.c0a, d.c0b, d.k0
         p[kernel.P_C1A], p[kernel.P_C1B], p[kernel.P_K1] = d.c1a, d.c1b, d.k1
         p[kernel.P_ALA], p[kernel.P_ALB], p[kernel.P_A] = d.alpha_a, d.alpha_b, d.A
-        p[kernel.P_BPOS], p[kernel.P_BNEG] = d.beta + d.gamma, d.beta - d.gamma
+        b_pos, b_neg = d.beta + d.gamma, d.beta - d.gamma
+        p[kernel.P_KPOS], p[kernel.P_WPOS] = math.sqrt(d.A / b_pos), math.sqrt(d.A * b_pos)
+        if b_neg != 0.0:
+            p[kernel.P_KNEG], p[kernel.P_WNEG] = math.sqrt(d.A / abs(b_neg)), math.sqrt(d.A * abs(b_neg))
+        p[kernel.P_BNEG_KIND] = math.copysign(1.0, b_neg) if b_neg != 0.0 else 0.0
         p[kernel.P_SIGMA] = d.sigma
+        p.setflags(write=False)
         return p
 
     @property

@@ -107,14 +107,14 @@ def simulate(
     n = round(duration / dt)
     if n < 1 or not math.isclose(n * dt, duration, rel_tol=1e-9, abs_tol=1e-12):
         raise ValueError(f"duration ({duration!r}) must be a whole number of dt ({dt!r}) intervals")
-    volts = np.broadcast_to(np.asarray(voltage, dtype=float), (n,)).copy() if np.ndim(voltage) == 0 else (
-        np.asarray(voltage, dtype=float)
-    )
-    if volts.shape != (n,):
-        raise ValueError(f"voltage must be a number or an array of {n} commands, got shape {volts.shape}")
     if car.damper == "passive":
-        volts = np.zeros(n)
+        volts = np.zeros(n)  # the passive damper ignores the command
+    elif np.ndim(voltage) == 0:
+        volts = np.full(n, car.mr.check_voltage(voltage))  # type: ignore[arg-type]
     else:
+        volts = np.asarray(voltage, dtype=float)
+        if volts.shape != (n,):
+            raise ValueError(f"voltage must be a number or an array of {n} commands, got shape {volts.shape}")
         bad = ~np.isfinite(volts) | (volts < car.v_min) | (volts > car.v_max)
         if bad.any():
             raise ValueError(
