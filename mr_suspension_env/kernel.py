@@ -185,8 +185,17 @@ def _rollout_block(i0, i1, states, volts, road, h, m, p, out, bad):
     for c in range(nb):
         i = i0 + c
         bad[i] = -1
-        ab, aw, yd, r, _ = _rates(states[i, 0], states[i, 1], states[i, 2], states[i, 3], states[i, 4],
-                                  states[i, 5], _coefficients(states[i, 6], p), road[i, 0], p)
+        ab, aw, yd, r, _ = _rates(
+            states[i, 0],
+            states[i, 1],
+            states[i, 2],
+            states[i, 3],
+            states[i, 4],
+            states[i, 5],
+            _coefficients(states[i, 6], p),
+            road[i, 0],
+            p,
+        )
         rates[c, 0], rates[c, 1], rates[c, 2], rates[c, 3] = ab, aw, yd, r
     for k in range(volts.shape[1]):
         for c in range(nb):
@@ -199,17 +208,39 @@ def _rollout_block(i0, i1, states, volts, road, h, m, p, out, bad):
                 if bad[i] >= 0:
                     continue
                 xb, vb, xw, vw, y, z, u, ab, aw, yd, r, fd = _substep(
-                    states[i, 0], states[i, 1], states[i, 2], states[i, 3], states[i, 4], states[i, 5],
-                    states[i, 6], rates[c, 0], rates[c, 1], rates[c, 2], rates[c, 3], volts[i, k],
-                    road[i, base + 1], road[i, base + 2], h, e_half, mr, p,
+                    states[i, 0],
+                    states[i, 1],
+                    states[i, 2],
+                    states[i, 3],
+                    states[i, 4],
+                    states[i, 5],
+                    states[i, 6],
+                    rates[c, 0],
+                    rates[c, 1],
+                    rates[c, 2],
+                    rates[c, 3],
+                    volts[i, k],
+                    road[i, base + 1],
+                    road[i, base + 2],
+                    h,
+                    e_half,
+                    mr,
+                    p,
                 )
                 states[i, 0], states[i, 1], states[i, 2], states[i, 3] = xb, vb, xw, vw
                 states[i, 4], states[i, 5], states[i, 6] = y, z, u
                 rates[c, 0], rates[c, 1], rates[c, 2], rates[c, 3] = ab, aw, yd, r
                 if last:
-                    if not (math.isfinite(xb) and math.isfinite(vb) and math.isfinite(xw) and math.isfinite(vw)
-                            and math.isfinite(y) and math.isfinite(z) and math.isfinite(ab)
-                            and math.isfinite(aw)):
+                    if not (
+                        math.isfinite(xb)
+                        and math.isfinite(vb)
+                        and math.isfinite(xw)
+                        and math.isfinite(vw)
+                        and math.isfinite(y)
+                        and math.isfinite(z)
+                        and math.isfinite(ab)
+                        and math.isfinite(aw)
+                    ):
                         bad[i] = k
                         states[i] = start[c]  # report the last finite state
                         continue

@@ -117,9 +117,7 @@ def simulate(
             raise ValueError(f"voltage must be a number or an array of {n} commands, got shape {volts.shape}")
         bad = ~np.isfinite(volts) | (volts < car.v_min) | (volts > car.v_max)
         if bad.any():
-            raise ValueError(
-                f"voltage must be finite and within [{car.v_min}, {car.v_max}] V, got {volts[bad][0]!r}"
-            )
+            raise ValueError(f"voltage must be finite and within [{car.v_min}, {car.v_max}] V, got {volts[bad][0]!r}")
     m = substeps(dt, max_substep)
     params = car.packed
     state = car.initial_state(volts[0])[None, :]
