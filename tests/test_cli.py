@@ -1,0 +1,49 @@
+import subprocess
+import sys
+
+import pytest
+
+from mr_suspension_env.cli import main
+from mr_suspension_env.simulate import CSV_COLUMNS
+
+
+def run_cli(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "mr_suspension_env.cli", *args], capture_output=True, text=True, timeout=300
+    )
+
+
+def test_simulate_writes_csv_and_plot(tmp_path):
+    out, png = tmp_path / "s.csv", tmp_path / "s.png"
+    res = run_cli("simulate", "--road", "step", "--height", "0.05", "--damper", "mr", "--voltage", "1.5",
+                  "--duration", "1", "--out", str(out), "--plot", str(png))  # fmt: skip
+    assert res.returncode == 0, res.stderr
+    lines = out.read_text().splitlines()
+    assert lines[0] == ",".join(CSV_COLUMNS) and len(lines) == 1002
+    assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--voltage", "3"], "3.0"),
+        (["--dt", "0"], "dt"),
+        (["--duration", "-2"], "duration"),
+        (["--road", "iso8608", "--class", "Q"], "'Q'"),
+        (["--road", "bumpy"], "bumpy"),
+        (["--damper", "magic"], "magic"),
+    ],
+)
+def test_bad_input_gives_a_clear_error_and_exit_2(args, needle):
+    res = run_cli("simulate", *args)
+    assert res.returncode == 2
+    assert needle in res.stderr and "Traceback" not in res.stderr
+
+
+def test_existing_output_is_not_overwritten_without_force(tmp_path, capsys):
+    out = tmp_path / "keep.csv"
+    out.write_text("precious")
+    assert main(["simulate", "--duration", "0.1", "--out", str(out)]) == 2
+    assert out.read_text() == "precious" and "--force" in capsys.readouterr().err
+    assert main(["simulate", "--duration", "0.1", "--out", str(out), "--force"]) == 0
+    assert out.read_text().startswith("t,")

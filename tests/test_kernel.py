@@ -1,0 +1,87 @@
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from mr_suspension_env import ISO8608Road, MRDamperParams, QuarterCar, kernel
+from mr_suspension_env.simulate import road_samples
+
+
+def _z_by_ode(z0, ds, d: MRDamperParams):
+    """dz/ds of eq. 24 divided by the stroke rate (n = 2), integrated tightly in s."""
+    sgn = np.sign(ds)
+
+    def f(s, z):
+        return [d.A - d.beta * z[0] * z[0] - d.gamma * sgn * z[0] * abs(z[0])]
+
+    sol = solve_ivp(f, (0, ds), [z0], method="DOP853", rtol=1e-12, atol=1e-16, first_step=abs(ds) / 1000)
+    return sol.y[0, -1]
+
+
+@pytest.mark.parametrize(
+    "params",
+    [MRDamperParams(), MRDamperParams(beta=1e5, gamma=1e5), MRDamperParams(beta=1e5, gamma=3e5)],
+    ids=["beta>gamma(Table 1)", "beta=gamma", "beta<gamma"],
+)
+def test_exact_stroke_map_matches_ode(params):
+    p = QuarterCar(mr=params).packed
+    zmax = params.z_max
+    for z0 in (-0.9 * zmax, -0.3 * zmax, 0.0, 0.5 * zmax, zmax, 0.99 * zmax):
+        for ds in (-2e-3, -3e-4, -1e-6, 1e-6, 3e-4, 2e-3):
+            assert kernel.bouc_wen_z(z0, ds, p) == pytest.approx(_z_by_ode(z0, ds, params), abs=1e-10 * zmax)
+
+
+def test_stroke_map_above_bound_relaxes_back():
+    # Above z_max (only reachable from a user's initial state) the coth form brings z back down.
+    d = MRDamperParams()
+    p = QuarterCar().packed
+    z0 = 1.5 * d.z_max
+    assert kernel.bouc_wen_z(z0, 1e-4, p) == pytest.approx(_z_by_ode(z0, 1e-4, d), rel=1e-10)
+    assert d.z_max < kernel.bouc_wen_z(z0, 1e-4, p) < z0
+    assert kernel.bouc_wen_z(0.0, 1.0, p) == pytest.approx(d.z_max, rel=1e-14)  # saturates, no overflow
+
+
+def test_kernel_rates_equal_reference_rhs():
+    car = QuarterCar()
+    rng = np.random.default_rng(0)
+    states = rng.normal(0, [0.05, 0.5, 0.02, 1.0, 0.05, 0.003, 0.0], (20, 7))
+    states[:, 6] = rng.uniform(0, 2, 20)
+    xr = rng.normal(0, 0.05, 20)
+    out = kernel.observe(states, xr, car.packed, np.empty((20, kernel.N_OUT)))
+    for i in range(20):
+        ref = car.outputs(states[i : i + 1], np.array([states[i, 6]]), xr[i : i + 1])
+        for j, name in enumerate(kernel.OUTPUT_NAMES):
+            assert out[i, j] == pytest.approx(ref[name][0], rel=1e-12, abs=1e-12), name
+
+
+def test_batch_equals_cars_one_by_one_in_serial_and_parallel_paths():
+    car = QuarterCar()
+    n, k, m = kernel.PARALLEL_MIN_CARS + 36, 50, 2
+    rng = np.random.default_rng(1)
+    roads = np.stack([road_samples(ISO8608Road("D", 25.0, 1.0, seed=i), 0, 0.01, m, k) for i in range(n)])
+    volts = rng.uniform(0, 2, (n, k))
+    states = np.tile(car.initial_state(0.0), (n, 1))
+    out, bad = kernel.rollout(states, volts, roads, 0.005, m, car.packed)
+    assert (bad == -1).all()
+    for i in (0, 17, n - 1):
+        s1 = car.initial_state(0.0)[None, :]
+        o1, _ = kernel.rollout(s1, volts[i : i + 1], roads[i : i + 1], 0.005, m, car.packed)
+        np.testing.assert_array_equal(o1[0], out[i])
+        np.testing.assert_array_equal(s1[0], states[i])
+
+
+def test_z_stays_within_bound_on_rough_roads():
+    car = QuarterCar()
+    n, k, m = 16, 300, 2
+    roads = np.stack([road_samples(ISO8608Road("F", 30.0, 3.0, seed=i), 0, 0.01, m, k) for i in range(n)])
+    volts = np.random.default_rng(2).choice([0.0, 2.0], (n, k))
+    out, bad = kernel.rollout(np.tile(car.initial_state(0.0), (n, 1)), volts, roads, 0.005, m, car.packed)
+    assert (bad == -1).all()
+    z = out[..., kernel.OUTPUT_NAMES.index("z")]
+    assert np.abs(z).max() <= car.mr.z_max * (1 + 1e-12)
+    assert np.abs(z).max() > 0.99 * car.mr.z_max  # the road is rough enough to saturate it
+
+
+def test_rollout_rejects_misshaped_road():
+    car = QuarterCar()
+    with pytest.raises(ValueError, match="road must have shape"):
+        kernel.rollout(np.zeros((2, 7)), np.zeros((2, 3)), np.zeros((2, 5)), 0.005, 2, car.packed)
