@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+import numpy as np
+
+from . import plots
 from .quarter_car import DAMPER_NAMES, QuarterCar
-from .roads import ROAD_TYPES, Road, make_road
-from .simulate import SimulationDiverged, SimulationResult, simulate
+from .roads import ROAD_TYPES, ISO8608Road, Road, make_road
+from .simulate import SimulationDiverged, simulate
 
 
 class CLIError(Exception):
@@ -25,45 +29,44 @@ def refuse_overwrite(paths: Sequence[Path], force: bool) -> None:
             raise CLIError(f"{path} exists; pass --force to overwrite it")
 
 
+def _positive(value: float, flag: str) -> float:
+    if not (math.isfinite(value) and value > 0):
+        raise CLIError(f"{flag} must be a positive number, got {value!r}")
+    return value
+
+
 def _add_road_arguments(p: argparse.ArgumentParser, flag: str) -> None:
     p.add_argument(flag, dest="road", choices=sorted(ROAD_TYPES), default="harmonic", help="road type")
-    p.add_argument("--amplitude", type=float, default=0.1, help="harmonic: amplitude, m (default 0.1)")
-    p.add_argument("--frequency", type=float, default=1.0, help="harmonic: frequency, Hz (default 1)")
-    p.add_argument("--height", type=float, default=0.1, help="step: height, m (default 0.1)")
-    p.add_argument("--time", type=float, default=0.0, help="step: time of the step, s (default 0)")
-    p.add_argument("--class", dest="road_class", default="C", help="iso8608: road class A–H (default C)")
-    p.add_argument("--speed", type=float, default=20.0, help="iso8608: vehicle speed, m/s (default 20)")
-    p.add_argument("--seed", type=int, default=0, help="iso8608: random seed (default 0)")
+    g = p.add_argument_group("road shape (only the chosen type's flags are read)")
+    g.add_argument("--amplitude", type=float, default=0.1, help="harmonic, sweep: amplitude, m (default 0.1)")
+    g.add_argument("--frequency", type=float, default=1.0, help="harmonic: frequency, Hz (default 1)")
+    g.add_argument("--height", type=float, default=0.1, help="step, bump: height, m (default 0.1)")
+    g.add_argument("--time", type=float, default=0.0, help="step: time of the step; bump: time it starts, s")
+    g.add_argument("--length", type=float, default=2.0, help="bump: length along the road, m (default 2)")
+    g.add_argument("--speed", type=float, default=20.0, help="iso8608, bump: vehicle speed, m/s (default 20)")
+    g.add_argument("--f-start", type=float, default=0.5, help="sweep: start frequency, Hz (default 0.5)")
+    g.add_argument("--f-end", type=float, default=20.0, help="sweep: end frequency, Hz (default 20)")
+    g.add_argument("--sweep", choices=("linear", "log"), default="log", help="sweep: law (default log)")
+    g.add_argument("--class", dest="road_class", default="C", help="iso8608: road class A–H (default C)")
+    g.add_argument("--gd-n0", type=float, default=None, help="iso8608: explicit G_d(n0), m³ (overrides --class)")
+    g.add_argument("--waviness", type=float, default=2.0, help="iso8608: waviness w (default 2)")
+    g.add_argument("--seed", type=int, default=0, help="iso8608: random seed (default 0)")
 
 
 def road_from_args(args: argparse.Namespace, duration: float) -> Road:
     """The road the flags describe (only the flags of the chosen type are read)."""
-    if args.road == "harmonic":
-        return make_road("harmonic", amplitude=args.amplitude, frequency=args.frequency)
-    if args.road == "step":
-        return make_road("step", height=args.height, time=args.time)
-    return make_road("iso8608", road_class=args.road_class, speed=args.speed, duration=duration, seed=args.seed)
-
-
-def plot_result(result: SimulationResult, path: Path, title: str) -> None:
-    """Road, body acceleration, SWS and DTL against time."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    panels = (("x_road", "road (m)"), ("a_body", "body accel. (m/s²)"), ("sws", "SWS (m)"), ("dtl", "DTL (N)"))
-    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 8), sharex=True)
-    for ax, (key, label) in zip(axes, panels, strict=True):
-        ax.plot(result.t, getattr(result, key), lw=1.0)
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
-    axes[0].set_title(title)
-    axes[-1].set_xlabel("time (s)")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    kind = args.road
+    if kind == "harmonic":
+        return make_road(kind, amplitude=args.amplitude, frequency=args.frequency)
+    if kind == "step":
+        return make_road(kind, height=args.height, time=args.time)
+    if kind == "bump":
+        return make_road(kind, height=args.height, length=args.length, speed=args.speed, start=args.time)
+    if kind == "sweep":
+        return make_road(kind, amplitude=args.amplitude, f0=args.f_start, f1=args.f_end, duration=duration,
+                         method=args.sweep)  # fmt: skip
+    return make_road(kind, road_class=args.road_class, speed=args.speed, duration=duration, seed=args.seed,
+                     gd_n0=args.gd_n0, waviness=args.waviness)  # fmt: skip
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -76,10 +79,31 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         result.to_csv(args.out)
     if args.plot:
         volts = f", {args.voltage:g} V" if args.damper == "mr" else ""
-        plot_result(result, Path(args.plot), f"{args.road} road, {args.damper} damper{volts}")
+        plots.plot_result(result, Path(args.plot), f"{args.road} road, {args.damper} damper{volts}")
     if not outputs:
         peaks = (abs(result.a_body).max(), abs(result.sws).max(), abs(result.dtl).max())
         print(f"peak |a_B| = {peaks[0]:.4g} m/s², peak |SWS| = {peaks[1]:.4g} m, peak |DTL| = {peaks[2]:.4g} N")
+    for p in outputs:
+        print(f"wrote {p}")
+    return 0
+
+
+def cmd_road(args: argparse.Namespace) -> int:
+    outputs = [Path(p) for p in (args.out, args.plot, args.psd_plot) if p]
+    if not outputs:
+        raise CLIError("nothing to write: give --out FILE.csv, --plot FILE.png or --psd-plot FILE.png")
+    refuse_overwrite(outputs, args.force)
+    duration, dt = _positive(args.duration, "--duration"), _positive(args.dt, "--dt")
+    road = road_from_args(args, duration)
+    t = np.arange(round(duration / dt) + 1) * dt
+    if args.out:
+        plots.write_road_csv(road, t, Path(args.out))
+    if args.plot:
+        plots.plot_road(road, t, Path(args.plot))
+    if args.psd_plot:
+        if not isinstance(road, ISO8608Road):
+            raise CLIError("--psd-plot needs --type iso8608")
+        plots.plot_road_psd(road, Path(args.psd_plot))
     for p in outputs:
         print(f"wrote {p}")
     return 0
@@ -111,6 +135,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", help="PNG file of the time histories")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("road", help="write a road profile (CSV t, x_road, v_road) or plot it")
+    _add_road_arguments(p, "--type")
+    p.add_argument("--duration", type=float, default=10.0, help="s (default 10)")
+    p.add_argument("--dt", type=float, default=0.001, help="sampling interval, s (default 0.001)")
+    p.add_argument("--out", help="CSV file with columns t, x_road, v_road")
+    p.add_argument("--plot", help="PNG of x_road and v_road against time")
+    p.add_argument("--psd-plot", help="iso8608: PNG of the profile's spatial PSD (Welch) against the ISO line")
+    p.add_argument("--force", action="store_true", help="overwrite existing output files")
+    p.set_defaults(func=cmd_road)
 
     p = sub.add_parser("paper", help="reproduce the paper's section 4 (Figs. 18–20 and a table)")
     p.add_argument("--out", default="out/paper", help="output folder (default out/paper)")

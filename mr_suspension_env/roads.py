@@ -9,6 +9,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import signal
 from scipy.interpolate import CubicSpline
 
 ISO8608_CLASSES = {  # class → geometric-mean G_d(n0), m³ (n0 = 0.1 cycle/m, waviness 2)
@@ -81,14 +82,17 @@ class ISO8608Road(Road):
     """Random road of ISO 8608: G_d(n) = G_d(n0)·(n/n0)^(−w) over the standard's band.
 
     The profile is built in space (random-phase harmonics on a 1/length frequency grid, by inverse
-    FFT), interpolated by a C² cubic spline, and read at distance speed·t, so x_r is smooth.
-    ``gd_n0`` (m³) overrides the class's geometric mean when given.
+    FFT), interpolated by a C² cubic spline, and read at distance speed·t, so x_r is smooth. It is
+    offset so that x_r(0) = 0: the car starts at rest on it. ``gd_n0`` (m³) overrides the class's
+    geometric mean when given; ``length`` (m) overrides the travel speed·duration. Past the profile's
+    end the road repeats (it is periodic by construction).
     """
 
     road_class: str = "C"
     speed: float = 20.0  # m/s
     duration: float = 10.0  # s of travel the profile must cover
     seed: int = 0
+    length: float | None = None  # m of travel the profile must cover (instead of speed·duration)
     waviness: float = 2.0  # w, dimensionless
     gd_n0: float | None = None  # m³
     spacing: float = 0.05  # m, grid of the generated profile (Nyquist 10 cycle/m, above the band)
@@ -104,6 +108,8 @@ class ISO8608Road(Road):
         _finite(self.duration, "duration", positive=True)
         _finite(self.waviness, "waviness", positive=True)
         _finite(self.spacing, "spacing", positive=True)
+        if self.length is not None:
+            _finite(self.length, "length", positive=True)
         x, profile = self.profile()
         spline = CubicSpline(x, profile, bc_type="periodic")
         object.__setattr__(self, "_spline", spline)
@@ -115,18 +121,19 @@ class ISO8608Road(Road):
         return self.gd_n0 if self.gd_n0 is not None else ISO8608_CLASSES[self.road_class]
 
     @property
-    def length(self) -> float:
-        """Profile length, m: the travel plus one band's longest wavelength of margin."""
-        return self.speed * self.duration + 1.0 / ISO8608_BAND[0]
+    def profile_length(self) -> float:
+        """Length of the generated profile, m: the travel plus one band's longest wavelength."""
+        travel = self.length if self.length is not None else self.speed * self.duration
+        return travel + 1.0 / ISO8608_BAND[0]
 
     def psd(self, n: np.ndarray) -> np.ndarray:
         """One-sided displacement PSD G_d(n), m³, at spatial frequencies n (cycle/m)."""
         return self.level * (np.asarray(n, dtype=float) / ISO8608_N0) ** (-self.waviness)
 
     def profile(self) -> tuple[np.ndarray, np.ndarray]:
-        """(distance, height) on the generation grid, periodic over :attr:`length` (closing point included)."""
-        n_pts = int(2 ** math.ceil(math.log2(self.length / self.spacing)))
-        dx = self.length / n_pts
+        """(distance, height) on the generation grid, periodic (closing point included), height 0 at 0."""
+        n_pts = int(2 ** math.ceil(math.log2(self.profile_length / self.spacing)))
+        dx = self.profile_length / n_pts
         freqs = np.fft.rfftfreq(n_pts, d=dx)
         dn = freqs[1]
         lo, hi = ISO8608_BAND
@@ -137,6 +144,7 @@ class ISO8608Road(Road):
         amp[band] = np.sqrt(2.0 * self.psd(freqs[band]) * dn)  # a harmonic of variance amp²/2 per bin
         spectrum = amp * np.exp(1j * phases) * (n_pts / 2.0)
         heights = np.fft.irfft(spectrum, n=n_pts)
+        heights -= heights[0]  # a constant offset: no change to G_d(n) for n > 0
         x = np.arange(n_pts + 1) * dx
         return x, np.append(heights, heights[0])
 
@@ -147,11 +155,178 @@ class ISO8608Road(Road):
         return self.speed * self._slope(self.speed * np.asarray(t, dtype=float), extrapolate="periodic")
 
 
-ROAD_TYPES = {"harmonic": HarmonicRoad, "step": StepRoad, "iso8608": ISO8608Road}
+@dataclass(frozen=True)
+class BumpRoad(Road):
+    """Haversine bump: x_r = (h/2)·(1 − cos(2π·d/L)) over the bump, d = speed·(t − start) in [0, L].
+
+    Height and slope are continuous (the slope is 0 at both ends).
+    """
+
+    height: float = 0.05  # m
+    length: float = 2.0  # m, bump length along the road
+    speed: float = 10.0  # m/s
+    start: float = 0.5  # s, time the wheel reaches the bump
+
+    def __post_init__(self) -> None:
+        _finite(self.height, "height")
+        _finite(self.length, "length", positive=True)
+        _finite(self.speed, "speed", positive=True)
+        _finite(self.start, "start", non_negative=True)
+
+    def _phase(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        d = self.speed * (np.asarray(t, dtype=float) - self.start)
+        on = (d >= 0.0) & (d <= self.length)
+        return 2 * np.pi * d / self.length, on
+
+    def position(self, t: np.ndarray) -> np.ndarray:
+        phase, on = self._phase(t)
+        return np.where(on, 0.5 * self.height * (1.0 - np.cos(phase)), 0.0)
+
+    def velocity(self, t: np.ndarray) -> np.ndarray:
+        phase, on = self._phase(t)
+        return np.where(on, 0.5 * self.height * np.sin(phase) * 2 * np.pi * self.speed / self.length, 0.0)
+
+
+@dataclass(frozen=True)
+class SweepRoad(Road):
+    """Sine sweep x_r = a·sin φ(t), instantaneous frequency from f0 to f1 over ``duration``.
+
+    ``method`` "linear": f(t) = f0 + (f1 − f0)·t/T; "log": f(t) = f0·(f1/f0)^(t/T). After T the sine
+    goes on at f1, so x_r stays smooth.
+    """
+
+    amplitude: float = 0.01  # m
+    f0: float = 0.5  # Hz
+    f1: float = 20.0  # Hz
+    duration: float = 20.0  # s
+    method: str = "log"
+
+    def __post_init__(self) -> None:
+        _finite(self.amplitude, "amplitude")
+        _finite(self.f0, "f0", positive=True)
+        _finite(self.f1, "f1", positive=True)
+        _finite(self.duration, "duration", positive=True)
+        if self.method not in ("linear", "log"):
+            raise ValueError(f"unknown sweep method {self.method!r}; choose linear or log")
+
+    def frequency(self, t: np.ndarray) -> np.ndarray:
+        """Instantaneous frequency, Hz."""
+        tau = np.clip(np.asarray(t, dtype=float), 0.0, self.duration) / self.duration  # ends of the sweep
+        if self.method == "linear":
+            return self.f0 + (self.f1 - self.f0) * tau
+        return self.f0 * (self.f1 / self.f0) ** tau
+
+    def phase(self, t: np.ndarray) -> np.ndarray:
+        """φ(t) = 2π∫f dt, rad."""
+        t = np.asarray(t, dtype=float)
+        tc = np.clip(t, 0.0, self.duration)
+        T, f0, f1 = self.duration, self.f0, self.f1
+        if self.method == "linear" or f0 == f1:
+            inside = f0 * tc + (f1 - f0) * tc**2 / (2 * T)
+        else:
+            k = math.log(f1 / f0)
+            inside = f0 * T / k * (np.exp(k * tc / T) - 1.0)
+        return 2 * np.pi * (inside + f1 * np.maximum(t - T, 0.0))
+
+    def position(self, t: np.ndarray) -> np.ndarray:
+        return self.amplitude * np.sin(self.phase(t))
+
+    def velocity(self, t: np.ndarray) -> np.ndarray:
+        return self.amplitude * np.cos(self.phase(t)) * 2 * np.pi * self.frequency(t)
+
+
+@dataclass(frozen=True)
+class CompositeRoad(Road):
+    """The sum of several roads (for example a random road with a bump on it)."""
+
+    parts: tuple[Road, ...]
+
+    def __post_init__(self) -> None:
+        if not self.parts:
+            raise ValueError("CompositeRoad needs at least one part")
+
+    def position(self, t: np.ndarray) -> np.ndarray:
+        return sum(p.position(t) for p in self.parts)  # type: ignore[return-value]
+
+    def velocity(self, t: np.ndarray) -> np.ndarray:
+        return sum(p.velocity(t) for p in self.parts)  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class RoadSampler:
+    """A seeded distribution of training roads: ISO 8608 class and speed, and an optional bump.
+
+    ``sample(rng)`` draws a class (with ``class_weights``), a speed uniform in ``speed_range``, a profile
+    seed, and with probability ``bump_probability`` a haversine bump (height uniform in
+    ``bump_height_range``, length in ``bump_length_range``) at a uniform time inside the episode.
+    """
+
+    classes: tuple[str, ...] = ("A", "B", "C", "D")
+    class_weights: tuple[float, ...] | None = None
+    speed_range: tuple[float, float] = (10.0, 30.0)  # m/s
+    duration: float = 10.0  # s, the episode length the roads must cover
+    bump_probability: float = 0.0
+    bump_height_range: tuple[float, float] = (0.02, 0.08)  # m
+    bump_length_range: tuple[float, float] = (1.0, 3.0)  # m
+
+    def __post_init__(self) -> None:
+        if not self.classes:
+            raise ValueError("RoadSampler.classes must name at least one ISO 8608 class")
+        for c in self.classes:
+            if c not in ISO8608_CLASSES:
+                raise ValueError(f"RoadSampler.classes: unknown ISO 8608 road class {c!r}; choose from A–H")
+        if self.class_weights is not None:
+            w = np.asarray(self.class_weights, dtype=float)
+            if w.shape != (len(self.classes),) or not np.all(np.isfinite(w)) or (w < 0).any() or w.sum() <= 0:
+                raise ValueError(f"RoadSampler.class_weights must be {len(self.classes)} non-negative weights, "
+                                 f"got {self.class_weights!r}")  # fmt: skip
+        for name in ("speed_range", "bump_height_range", "bump_length_range"):
+            lo, hi = getattr(self, name)
+            _finite(lo, f"RoadSampler.{name}[0]", positive=name != "bump_height_range")
+            _finite(hi, f"RoadSampler.{name}[1]", positive=name != "bump_height_range")
+            if hi < lo:
+                raise ValueError(f"RoadSampler.{name} must be (low, high) with low <= high, got {(lo, hi)!r}")
+        _finite(self.duration, "RoadSampler.duration", positive=True)
+        if not 0.0 <= self.bump_probability <= 1.0:
+            raise ValueError(f"RoadSampler.bump_probability must be in [0, 1], got {self.bump_probability!r}")
+
+    def sample(self, rng: np.random.Generator) -> Road:
+        w = None if self.class_weights is None else np.asarray(self.class_weights, float) / sum(self.class_weights)
+        road_class = str(rng.choice(self.classes, p=w))
+        speed = float(rng.uniform(*self.speed_range))
+        road: Road = ISO8608Road(road_class, speed, self.duration, seed=int(rng.integers(2**31)))
+        if rng.random() < self.bump_probability:
+            bump = BumpRoad(float(rng.uniform(*self.bump_height_range)), float(rng.uniform(*self.bump_length_range)),
+                            speed, float(rng.uniform(0.0, 0.8 * self.duration)))  # fmt: skip
+            road = CompositeRoad((road, bump))
+        return road
+
+
+def spatial_psd(road: ISO8608Road, segment_length: float = 200.0) -> tuple[np.ndarray, np.ndarray]:
+    """Welch estimate (Hann, 50 % overlap) of the one-sided displacement PSD of ``road``'s profile.
+
+    Returns (n in cycle/m, G_d in m³). ``segment_length`` (m) sets the resolution 1/segment_length.
+    """
+    x, h = road.profile()
+    dx = x[1] - x[0]
+    nperseg = min(h.size - 1, round(segment_length / dx))
+    return signal.welch(h[:-1], fs=1.0 / dx, window="hann", nperseg=nperseg, detrend="constant")
+
+
+ROAD_TYPES = {
+    "harmonic": HarmonicRoad,
+    "step": StepRoad,
+    "bump": BumpRoad,
+    "sweep": SweepRoad,
+    "iso8608": ISO8608Road,
+}
 
 
 def make_road(kind: str, **kwargs: object) -> Road:
-    """A road by type name (``harmonic``, ``step``, ``iso8608``) and its fields."""
+    """A road by type name (see :data:`ROAD_TYPES`) and its fields; unknown fields raise ``ValueError``."""
     if kind not in ROAD_TYPES:
         raise ValueError(f"unknown road {kind!r}; choose one of {', '.join(ROAD_TYPES)}")
-    return ROAD_TYPES[kind](**kwargs)  # type: ignore[arg-type]
+    try:
+        return ROAD_TYPES[kind](**kwargs)  # type: ignore[arg-type]
+    except TypeError as exc:  # an unknown keyword: name it
+        raise ValueError(f"{kind} road: {exc}") from None
