@@ -109,6 +109,29 @@ def cmd_road(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_response(args: argparse.Namespace) -> int:
+    from . import response
+
+    outputs = [Path(p) for p in (args.out, args.csv) if p]
+    refuse_overwrite(outputs, args.force)
+    if not (0 < args.f_min < args.f_max) or args.points < 2:
+        raise CLIError(f"need 0 < --f-min < --f-max and --points >= 2, got {args.f_min}, {args.f_max}, {args.points}")
+    car = QuarterCar(damper=args.damper)
+    if car.damper == "mr":
+        car.mr.check_voltage(args.voltage, "--voltage")
+    freqs = np.geomspace(args.f_min, args.f_max, args.points)
+    resp = response.frequency_response(car, args.voltage, freqs, args.amplitude)
+    label = f"{args.damper}" + (f" {args.voltage:g} V" if args.damper == "mr" else "")
+    response.plot_response({label: resp}, Path(args.out), car.vehicle, car.passive.damping)
+    if args.csv:
+        rows = np.column_stack([resp.frequency, resp.body_acceleration, resp.sws, resp.dtl])
+        np.savetxt(args.csv, rows, delimiter=",", header="frequency,body_acceleration_gain,sws_gain,dtl_gain",
+                   comments="", fmt="%.8g")  # fmt: skip
+    for p in outputs:
+        print(f"wrote {p}")
+    return 0
+
+
 def cmd_paper(args: argparse.Namespace) -> int:
     from . import paper
 
@@ -145,6 +168,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--psd-plot", help="iso8608: PNG of the profile's spatial PSD (Welch) against the ISO line")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.set_defaults(func=cmd_road)
+
+    p = sub.add_parser("response", help="body-acceleration, SWS and DTL transmissibility from sine excitation")
+    p.add_argument("--damper", choices=DAMPER_NAMES, default="passive")
+    p.add_argument("--voltage", type=float, default=0.0, help="constant MR command, V (default 0)")
+    p.add_argument("--amplitude", type=float, default=0.01, help="road amplitude, m (default 0.01)")
+    p.add_argument("--f-min", type=float, default=0.5, help="Hz (default 0.5)")
+    p.add_argument("--f-max", type=float, default=20.0, help="Hz (default 20)")
+    p.add_argument("--points", type=int, default=40, help="log-spaced frequencies (default 40)")
+    p.add_argument("--out", default="response.png", help="PNG file (default response.png)")
+    p.add_argument("--csv", help="CSV file of the gains")
+    p.add_argument("--force", action="store_true", help="overwrite existing output files")
+    p.set_defaults(func=cmd_response)
 
     p = sub.add_parser("paper", help="reproduce the paper's section 4 (Figs. 18–20 and a table)")
     p.add_argument("--out", default="out/paper", help="output folder (default out/paper)")

@@ -11,7 +11,8 @@ import numpy as np
 from .roads import ISO8608_BAND, ISO8608_CLASSES, ISO8608Road, Road, spatial_psd
 
 
-def _pyplot():
+def pyplot():
+    """matplotlib.pyplot on the Agg backend (no display needed)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -20,12 +21,12 @@ def _pyplot():
     return plt
 
 
-def _save(fig, path: Path) -> None:
+def save_figure(fig, path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     fig.clf()
-    _pyplot().close(fig)
+    pyplot().close(fig)
 
 
 def write_road_csv(road: Road, t: np.ndarray, path: Path) -> Path:
@@ -39,7 +40,7 @@ def write_road_csv(road: Road, t: np.ndarray, path: Path) -> Path:
 
 
 def plot_road(road: Road, t: np.ndarray, path: Path) -> None:
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
     axes[0].plot(t, road.position(t), lw=1.0)
     axes[0].set_ylabel("x_road (m)")
@@ -49,12 +50,12 @@ def plot_road(road: Road, t: np.ndarray, path: Path) -> None:
     axes[0].set_title(repr(road) if len(repr(road)) < 90 else type(road).__name__)
     for ax in axes:
         ax.grid(alpha=0.3)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def plot_road_psd(road: ISO8608Road, path: Path) -> None:
     """Welch estimate of the profile's spatial PSD against G_d(n) and the class limits."""
-    plt = _pyplot()
+    plt = pyplot()
     n, g = spatial_psd(road)
     lo, hi = ISO8608_BAND
     band = (n >= lo) & (n <= hi)
@@ -72,12 +73,12 @@ def plot_road_psd(road: ISO8608Road, path: Path) -> None:
     ax.set_title(f"ISO 8608 road, class {name}, {road.profile_length:.0f} m; grey: class boundaries")
     ax.grid(alpha=0.3, which="both")
     ax.legend()
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def plot_result(result, path: Path, title: str) -> None:
     """Road, body acceleration, SWS and DTL against time for a :class:`SimulationResult`."""
-    plt = _pyplot()
+    plt = pyplot()
     panels = (("x_road", "road (m)"), ("a_body", "body accel. (m/s²)"), ("sws", "SWS (m)"), ("dtl", "DTL (N)"))
     fig, axes = plt.subplots(len(panels), 1, figsize=(8, 8), sharex=True)
     for ax, (key, label) in zip(axes, panels, strict=True):
@@ -86,4 +87,4 @@ def plot_result(result, path: Path, title: str) -> None:
         ax.grid(alpha=0.3)
     axes[0].set_title(title)
     axes[-1].set_xlabel("time (s)")
-    _save(fig, path)
+    save_figure(fig, path)
