@@ -171,7 +171,7 @@ def _substep(xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1, v, xrm, xr1, h, e_half,
 
 
 @njit(cache=True)
-def _rollout_block(i0, i1, states, volts, road, h, m, p, out, bad):
+def _rollout_block(i0, i1, states, volts, road, offsets, h, m, p, out, bad):
     """Advance cars i0..i1−1 over all intervals; bad[i] = first non-finite interval of car i, or −1.
 
     Cars are the innermost loop: their dependency chains are independent, so the processor overlaps
@@ -201,12 +201,12 @@ def _rollout_block(i0, i1, states, volts, road, h, m, p, out, bad):
         for c in range(nb):
             start[c] = states[i0 + c]
         for j in range(m):
-            base = 2 * (k * m + j)
             last = j == m - 1
             for c in range(nb):
                 i = i0 + c
                 if bad[i] >= 0:
                     continue
+                base = offsets[i] + 2 * (k * m + j)
                 xb, vb, xw, vw, y, z, u, ab, aw, yd, r, fd = _substep(
                     states[i, 0],
                     states[i, 1],
@@ -248,15 +248,15 @@ def _rollout_block(i0, i1, states, volts, road, h, m, p, out, bad):
 
 
 @njit(cache=True)
-def _rollout_serial(states, volts, road, h, m, p, out, bad):
-    _rollout_block(0, states.shape[0], states, volts, road, h, m, p, out, bad)
+def _rollout_serial(states, volts, road, offsets, h, m, p, out, bad):
+    _rollout_block(0, states.shape[0], states, volts, road, offsets, h, m, p, out, bad)
 
 
 @njit(cache=True, parallel=True)
-def _rollout_parallel(states, volts, road, h, m, p, out, bad, n_blocks):
+def _rollout_parallel(states, volts, road, offsets, h, m, p, out, bad, n_blocks):
     n = states.shape[0]
     for b in prange(n_blocks):
-        _rollout_block(b * n // n_blocks, (b + 1) * n // n_blocks, states, volts, road, h, m, p, out, bad)
+        _rollout_block(b * n // n_blocks, (b + 1) * n // n_blocks, states, volts, road, offsets, h, m, p, out, bad)
 
 
 # Below this many cars the thread start-up of the parallel loop costs more than it saves.
@@ -273,27 +273,39 @@ def rollout(
     m: int,
     params: np.ndarray,
     out: np.ndarray | None = None,
+    offsets: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Advance N cars in place over K control intervals of ``m`` substeps of ``h`` seconds each.
 
     states: (N, 7) float64, updated in place. volts: (N, K) command held over each interval.
-    road: (N, 2·m·K + 1) road height at every half substep from the start of the first interval.
-    params: the packed vector of ``QuarterCar.packed``. Returns ``(out, bad)``: out (N, K, 13) holds
-    :data:`OUTPUT_NAMES` at the end of every interval; ``bad[i]`` is the first interval where car i
-    went non-finite (its state then stays at the start of that interval), or −1.
+    road: (N, L) road height at every half substep; car i reads from column ``offsets[i]`` (default 0)
+    on, so L ≥ offsets[i] + 2·m·K + 1. params: the packed vector of ``QuarterCar.packed``.
+    Returns ``(out, bad)``: out (N, K, 13) holds :data:`OUTPUT_NAMES` at the end of every interval;
+    ``bad[i]`` is the first interval where car i went non-finite (its state then stays at the start of
+    that interval), or −1.
     """
     n, k = volts.shape
-    if road.shape != (n, 2 * m * k + 1):
-        raise ValueError(f"road must have shape {(n, 2 * m * k + 1)}, got {road.shape}")
+    offsets = np.zeros(n, dtype=np.int64) if offsets is None else np.asarray(offsets, dtype=np.int64)
+    need = 2 * m * k + 1
+    if road.ndim != 2 or road.shape[0] != n or offsets.shape != (n,) or (offsets < 0).any():
+        raise ValueError(f"road must have shape ({n}, L) and offsets shape ({n},), got {road.shape}, {offsets.shape}")
+    if (offsets + need > road.shape[1]).any():
+        raise ValueError(f"road must have shape {(n, 2 * m * k + 1)} past each offset, got {road.shape}")
     if out is None:
         out = np.empty((n, k, N_OUT))
     bad = np.empty(n, dtype=np.int64)
+    step_unchecked(states, volts, road, offsets, h, m, params, out, bad)
+    return out, bad
+
+
+def step_unchecked(states, volts, road, offsets, h, m, params, out, bad) -> None:
+    """:func:`rollout` without argument checks or allocation, for the environments' hot path."""
+    n = states.shape[0]
     if n >= PARALLEL_MIN_CARS:
         n_blocks = max(numba.get_num_threads(), -(-n // BLOCK_CARS))
-        _rollout_parallel(states, volts, road, float(h), int(m), params, out, bad, n_blocks)
+        _rollout_parallel(states, volts, road, offsets, float(h), int(m), params, out, bad, n_blocks)
     else:
-        _rollout_serial(states, volts, road, float(h), int(m), params, out, bad)
-    return out, bad
+        _rollout_serial(states, volts, road, offsets, float(h), int(m), params, out, bad)
 
 
 @njit(cache=True)

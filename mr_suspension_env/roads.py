@@ -7,8 +7,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
+from numba import njit
 from scipy import signal
 from scipy.interpolate import CubicSpline
 
@@ -38,6 +40,10 @@ class Road:
 
     def velocity(self, t: np.ndarray) -> np.ndarray:
         raise NotImplementedError
+
+    def samples(self, t0: float, dt: float, n: int) -> np.ndarray:
+        """Heights at t0, t0 + dt, …, t0 + (n−1)·dt (roads with a faster path override this)."""
+        return self.position(t0 + np.arange(n) * dt)
 
 
 @dataclass(frozen=True)
@@ -155,6 +161,104 @@ class ISO8608Road(Road):
         return self.speed * self._slope(self.speed * np.asarray(t, dtype=float), extrapolate="periodic")
 
 
+BANK_POINTS = 2**20  # samples of the shared unit profile (52 km at 0.05 m)
+BANK_SPACING = 0.05  # m
+BANK_SEED = 8608
+
+
+@lru_cache(maxsize=4)
+def unit_profile_bank(waviness: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
+    """(height, slope) of one long periodic ISO 8608 profile with G_d(n0) = 1 m³, on the bank grid.
+
+    Shared by every :class:`ISO8608BankRoad` of that waviness in this process (built once, ~0.1 s):
+    a class only scales it by √G_d(n0), and an episode reads a window of it at its own offset.
+    Slopes come from the same spectrum, exactly, for the Hermite interpolation.
+    """
+    n_pts, dx = BANK_POINTS, BANK_SPACING
+    freqs = np.fft.rfftfreq(n_pts, d=dx)
+    lo, hi = ISO8608_BAND
+    band = (freqs >= lo) & (freqs <= hi)
+    amp = np.zeros(freqs.size)
+    amp[band] = np.sqrt(2.0 * (freqs[band] / ISO8608_N0) ** (-waviness) * freqs[1])
+    phases = np.random.default_rng(BANK_SEED).uniform(0.0, 2 * np.pi, size=freqs.size)
+    spectrum = amp * np.exp(1j * phases) * (n_pts / 2.0)
+    height = np.fft.irfft(spectrum, n=n_pts)
+    slope = np.fft.irfft(2j * np.pi * freqs * spectrum, n=n_pts)
+    height.setflags(write=False)
+    slope.setflags(write=False)
+    return height, slope
+
+
+@njit(cache=True)
+def _hermite(height, slope, dx, d, derivative):
+    """Cubic Hermite interpolation of a periodic gridded profile at distances ``d`` (C¹, exact slopes);
+    its derivative along d instead when ``derivative``."""
+    n = height.size
+    period = n * dx
+    out = np.empty(d.size)
+    for k in range(d.size):
+        x = d[k] % period
+        j = int(x / dx)
+        if j >= n:  # x within rounding of the period
+            j = n - 1
+        u = x / dx - j
+        j1 = j + 1 if j + 1 < n else 0
+        u2 = u * u
+        if derivative:
+            out[k] = ((6 * u2 - 6 * u) * (height[j] - height[j1]) / dx + (3 * u2 - 4 * u + 1) * slope[j]
+                      + (3 * u2 - 2 * u) * slope[j1])  # fmt: skip
+        else:
+            u3 = u2 * u
+            out[k] = ((2 * u3 - 3 * u2 + 1) * height[j] + (u3 - 2 * u2 + u) * dx * slope[j]
+                      + (-2 * u3 + 3 * u2) * height[j1] + (u3 - u2) * dx * slope[j1])  # fmt: skip
+    return out
+
+
+@dataclass(frozen=True)
+class ISO8608BankRoad(Road):
+    """ISO 8608 road read from the shared unit profile (:func:`unit_profile_bank`): fast to make.
+
+    x_r(t) = √G_d(n0)·(H(offset + speed·t) − H(offset)), H by cubic Hermite interpolation with exact
+    slopes, so x_r starts at 0 and is C¹. Different offsets are different stretches of one 52 km
+    realisation (the training sampler's roads); :class:`ISO8608Road` builds an independent one per seed.
+    """
+
+    road_class: str = "C"
+    speed: float = 20.0  # m/s
+    offset: float = 0.0  # m into the bank
+    waviness: float = 2.0
+
+    def __post_init__(self) -> None:
+        if self.road_class not in ISO8608_CLASSES:
+            raise ValueError(f"unknown ISO 8608 road class {self.road_class!r}; choose one of A–H")
+        _finite(self.speed, "speed", positive=True)
+        _finite(self.offset, "offset", non_negative=True)
+        _finite(self.waviness, "waviness", positive=True)
+
+    @property
+    def level(self) -> float:
+        return ISO8608_CLASSES[self.road_class]
+
+    def _at(self, d: np.ndarray, derivative: bool = False) -> np.ndarray:
+        height, slope = unit_profile_bank(self.waviness)
+        d = self.offset + np.ascontiguousarray(d, dtype=float).ravel()
+        x = _hermite(height, slope, BANK_SPACING, d, derivative)
+        if not derivative:
+            x -= _hermite(height, slope, BANK_SPACING, np.array([self.offset]), False)[0]
+        return math.sqrt(self.level) * x
+
+    def position(self, t: np.ndarray) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        return self._at(self.speed * t).reshape(t.shape)
+
+    def velocity(self, t: np.ndarray) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        return self.speed * self._at(self.speed * t, derivative=True).reshape(t.shape)
+
+    def samples(self, t0: float, dt: float, n: int) -> np.ndarray:
+        return self._at(self.speed * (t0 + np.arange(n) * dt))
+
+
 @dataclass(frozen=True)
 class BumpRoad(Road):
     """Haversine bump: x_r = (h/2)·(1 − cos(2π·d/L)) over the bump, d = speed·(t − start) in [0, L].
@@ -251,14 +355,18 @@ class CompositeRoad(Road):
     def velocity(self, t: np.ndarray) -> np.ndarray:
         return sum(p.velocity(t) for p in self.parts)  # type: ignore[return-value]
 
+    def samples(self, t0: float, dt: float, n: int) -> np.ndarray:
+        return sum(p.samples(t0, dt, n) for p in self.parts)  # type: ignore[return-value]
+
 
 @dataclass(frozen=True)
 class RoadSampler:
     """A seeded distribution of training roads: ISO 8608 class and speed, and an optional bump.
 
-    ``sample(rng)`` draws a class (with ``class_weights``), a speed uniform in ``speed_range``, a profile
-    seed, and with probability ``bump_probability`` a haversine bump (height uniform in
-    ``bump_height_range``, length in ``bump_length_range``) at a uniform time inside the episode.
+    ``sample(rng)`` draws a class (with ``class_weights``), a speed uniform in ``speed_range``, a stretch
+    of the shared profile bank (:class:`ISO8608BankRoad`, cheap to make), and with probability
+    ``bump_probability`` a haversine bump (height uniform in ``bump_height_range``, length in
+    ``bump_length_range``) at a uniform time inside the episode.
     """
 
     classes: tuple[str, ...] = ("A", "B", "C", "D")
@@ -294,7 +402,7 @@ class RoadSampler:
         w = None if self.class_weights is None else np.asarray(self.class_weights, float) / sum(self.class_weights)
         road_class = str(rng.choice(self.classes, p=w))
         speed = float(rng.uniform(*self.speed_range))
-        road: Road = ISO8608Road(road_class, speed, self.duration, seed=int(rng.integers(2**31)))
+        road: Road = ISO8608BankRoad(road_class, speed, float(rng.uniform(0.0, BANK_POINTS * BANK_SPACING)))
         if rng.random() < self.bump_probability:
             bump = BumpRoad(float(rng.uniform(*self.bump_height_range)), float(rng.uniform(*self.bump_length_range)),
                             speed, float(rng.uniform(0.0, 0.8 * self.duration)))  # fmt: skip
