@@ -22,3 +22,19 @@ __all__ = [
     "make_road",
     "simulate",
 ]
+
+
+def _register() -> None:
+    """Register MRQuarterCar-v0 once (safe under re-import, e.g. in subprocess workers)."""
+    from gymnasium.envs.registration import register, registry
+
+    if "MRQuarterCar-v0" not in registry:
+        register(
+            id="MRQuarterCar-v0",
+            entry_point="mr_suspension_env.env:MRQuarterCarEnv",
+            vector_entry_point="mr_suspension_env.vector_env:MRQuarterCarVectorEnv",
+            max_episode_steps=1000,
+        )
+
+
+_register()

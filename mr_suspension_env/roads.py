@@ -190,19 +190,19 @@ def unit_profile_bank(waviness: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True)
-def _hermite(height, slope, dx, d, derivative):
-    """Cubic Hermite interpolation of a periodic gridded profile at distances ``d`` (C¹, exact slopes);
-    its derivative along d instead when ``derivative``."""
-    n = height.size
-    period = n * dx
-    out = np.empty(d.size)
-    for k in range(d.size):
-        x = d[k] % period
-        j = int(x / dx)
-        if j >= n:  # x within rounding of the period
-            j = n - 1
-        u = x / dx - j
-        j1 = j + 1 if j + 1 < n else 0
+def _hermite(height, slope, dx, d0, dd, n, derivative):
+    """Cubic Hermite interpolation (C¹, exact slopes) of a periodic gridded profile at distances
+    d0, d0 + dd, …, d0 + (n−1)·dd; its derivative along d instead when ``derivative``."""
+    m = height.size
+    g0 = (d0 % (m * dx)) / dx  # position in grid units, wrapped once
+    dg = dd / dx
+    out = np.empty(n)
+    for k in range(n):
+        g = g0 + k * dg
+        j = int(g)
+        u = g - j
+        j %= m
+        j1 = j + 1 if j + 1 < m else 0
         u2 = u * u
         if derivative:
             out[k] = ((6 * u2 - 6 * u) * (height[j] - height[j1]) / dx + (3 * u2 - 4 * u + 1) * slope[j]
@@ -239,24 +239,30 @@ class ISO8608BankRoad(Road):
     def level(self) -> float:
         return ISO8608_CLASSES[self.road_class]
 
-    def _at(self, d: np.ndarray, derivative: bool = False) -> np.ndarray:
+    def _grid(self, d0: float, dd: float, n: int, derivative: bool) -> np.ndarray:
         height, slope = unit_profile_bank(self.waviness)
-        d = self.offset + np.ascontiguousarray(d, dtype=float).ravel()
-        x = _hermite(height, slope, BANK_SPACING, d, derivative)
+        x = _hermite(height, slope, BANK_SPACING, self.offset + d0, dd, n, derivative)
         if not derivative:
-            x -= _hermite(height, slope, BANK_SPACING, np.array([self.offset]), False)[0]
+            x -= _hermite(height, slope, BANK_SPACING, self.offset, 0.0, 1, False)[0]
         return math.sqrt(self.level) * x
 
-    def position(self, t: np.ndarray) -> np.ndarray:
+    def _at(self, t: np.ndarray, derivative: bool) -> np.ndarray:
         t = np.asarray(t, dtype=float)
-        return self._at(self.speed * t).reshape(t.shape)
+        flat = t.ravel()
+        if flat.size > 1 and np.allclose(np.diff(flat), flat[1] - flat[0], rtol=0, atol=1e-12):  # a uniform grid
+            out = self._grid(self.speed * flat[0], self.speed * (flat[1] - flat[0]), flat.size, derivative)
+        else:
+            out = np.array([self._grid(self.speed * ti, 0.0, 1, derivative)[0] for ti in flat])
+        return out.reshape(t.shape)
+
+    def position(self, t: np.ndarray) -> np.ndarray:
+        return self._at(t, False)
 
     def velocity(self, t: np.ndarray) -> np.ndarray:
-        t = np.asarray(t, dtype=float)
-        return self.speed * self._at(self.speed * t, derivative=True).reshape(t.shape)
+        return self.speed * self._at(t, True)
 
     def samples(self, t0: float, dt: float, n: int) -> np.ndarray:
-        return self._at(self.speed * (t0 + np.arange(n) * dt))
+        return self._grid(self.speed * t0, self.speed * dt, n, False)
 
 
 @dataclass(frozen=True)
@@ -397,15 +403,25 @@ class RoadSampler:
         _finite(self.duration, "RoadSampler.duration", positive=True)
         if not 0.0 <= self.bump_probability <= 1.0:
             raise ValueError(f"RoadSampler.bump_probability must be in [0, 1], got {self.bump_probability!r}")
+        w = [1.0] * len(self.classes) if self.class_weights is None else [float(x) for x in self.class_weights]
+        object.__setattr__(self, "_cumulative", tuple(np.cumsum(w) / sum(w)))
 
     def sample(self, rng: np.random.Generator) -> Road:
-        w = None if self.class_weights is None else np.asarray(self.class_weights, float) / sum(self.class_weights)
-        road_class = str(rng.choice(self.classes, p=w))
-        speed = float(rng.uniform(*self.speed_range))
-        road: Road = ISO8608BankRoad(road_class, speed, float(rng.uniform(0.0, BANK_POINTS * BANK_SPACING)))
+        # Plain rng.random() draws: Generator.choice/uniform cost µs each, and a vector env of 1024 cars
+        # draws 1024 roads at once.
+        u = rng.random()
+        road_class = self.classes[-1]
+        for c, edge in zip(self.classes, self._cumulative, strict=True):
+            if u < edge:
+                road_class = c
+                break
+        lo, hi = self.speed_range
+        speed = lo + (hi - lo) * rng.random()
+        road: Road = ISO8608BankRoad(road_class, speed, rng.random() * BANK_POINTS * BANK_SPACING)
         if rng.random() < self.bump_probability:
-            bump = BumpRoad(float(rng.uniform(*self.bump_height_range)), float(rng.uniform(*self.bump_length_range)),
-                            speed, float(rng.uniform(0.0, 0.8 * self.duration)))  # fmt: skip
+            (hlo, hhi), (llo, lhi) = self.bump_height_range, self.bump_length_range
+            u = rng.random(3)
+            bump = BumpRoad(hlo + (hhi - hlo) * u[0], llo + (lhi - llo) * u[1], speed, 0.8 * self.duration * u[2])
             road = CompositeRoad((road, bump))
         return road
 

@@ -1,0 +1,277 @@
+"""N quarter cars stepped together: the shared engine of the single and the vector environment.
+
+Holds the states, each car's road sampled ahead at the kernel's half-substep grid, the optional Wk
+filter state, and turns kernel records into observations, reward terms and info. Both environments
+are thin: they validate actions, seed, and keep Gymnasium's bookkeeping.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from numba import njit
+from scipy import signal
+
+from . import kernel
+from .metrics import wk_sos
+from .params import MRDamperParams, PassiveDamperParams, VehicleParams
+from .quarter_car import QuarterCar
+from .roads import HarmonicRoad, Road, RoadSampler, StepRoad, make_road
+
+_K = {name: i for i, name in enumerate(kernel.OUTPUT_NAMES)}
+
+# Default observation: what sensors on a car measure. (name, kernel record column, bound, unit)
+SENSOR_OBS = (
+    ("a_body", "a_body", 500.0, "m/s²"),
+    ("sws", "sws", 0.5, "m"),
+    ("sws_rate", "damper_velocity", 20.0, "m/s"),
+    ("v_body", "v_body", 20.0, "m/s"),
+    ("a_wheel", "a_wheel", 5000.0, "m/s²"),
+    ("voltage_filtered", "voltage_filtered", None, "V"),  # bound: [v_min, v_max]
+)
+FULL_STATE_OBS = (
+    ("x_body", "x_body", 5.0, "m"),
+    ("x_wheel", "x_wheel", 5.0, "m"),
+    ("v_wheel", "v_wheel", 50.0, "m/s"),
+    ("y", "y", 5.0, "m"),
+    ("z", "z", None, "m"),  # bound: z_max
+    ("x_road", None, 5.0, "m"),
+)
+DAMPER_FORCE_BOUND = 20000.0  # N
+PREVIEW_BOUND = 5.0  # m
+PAPER_ROADS = {"paper-harmonic": lambda: HarmonicRoad(0.1, 1.0), "paper-step": lambda: StepRoad(0.1, 0.0)}
+
+
+def road_from_spec(spec: Road | str | Mapping[str, Any], episode_duration: float) -> Road:
+    """A road from a :class:`Road`, a preset name (``paper-harmonic``, ``paper-step``) or a dict
+    ``{"type": "iso8608", "road_class": "C", "speed": 20, "seed": 1, ...}`` (fields of that road type;
+    ``duration`` defaults to the episode's for the types that take one)."""
+    if isinstance(spec, Road):
+        return spec
+    if isinstance(spec, str):
+        if spec not in PAPER_ROADS:
+            raise ValueError(f"unknown road preset {spec!r}; choose one of {', '.join(PAPER_ROADS)}, or give a dict")
+        return PAPER_ROADS[spec]()
+    if not isinstance(spec, Mapping) or "type" not in spec:
+        raise ValueError(f"a road spec must be a Road, a preset name or a dict with a 'type', got {spec!r}")
+    fields = {k: v for k, v in spec.items() if k != "type"}
+    if spec["type"] in ("iso8608", "sweep"):
+        fields.setdefault("duration", episode_duration)
+    return make_road(spec["type"], **fields)
+
+
+def build_car(cfg: Mapping[str, Any]) -> QuarterCar:
+    return QuarterCar(
+        vehicle=VehicleParams(**cfg["vehicle"]),
+        damper=cfg["damper"],
+        mr=MRDamperParams(**cfg["mr_damper"]),
+        passive=PassiveDamperParams(**cfg["passive_damper"]),
+    )
+
+
+def build_sampler(cfg: Mapping[str, Any]) -> RoadSampler:
+    rs = cfg["road_sampler"]
+    return RoadSampler(
+        classes=tuple(rs["classes"]),
+        class_weights=None if rs["class_weights"] is None else tuple(rs["class_weights"]),
+        speed_range=tuple(rs["speed_range"]),
+        duration=cfg["episode_duration"],
+        bump_probability=rs["bump_probability"],
+        bump_height_range=tuple(rs["bump_height_range"]),
+        bump_length_range=tuple(rs["bump_length_range"]),
+    )
+
+
+class CarBatch:
+    """``n`` cars with one configuration (a validated config dict, see ``config.default_config``)."""
+
+    def __init__(self, cfg: Mapping[str, Any], n: int) -> None:
+        self.cfg = cfg
+        self.n = n
+        self.car = build_car(cfg)
+        self.params = self.car.packed
+        self.dt = 1.0 / cfg["control_frequency"]
+        self.m = int(cfg["substeps"])
+        self.h = self.dt / self.m
+        self.static_load = self.car.vehicle.static_tire_load
+        self.preview = int(cfg["observation"]["preview_steps"])
+        # Road buffer: one episode (plus the preview) ahead; refilled in place if an episode runs longer.
+        self.chunk_steps = max(1, round(cfg["episode_duration"] * cfg["control_frequency"]))
+        self.buf_len = 2 * self.m * (self.chunk_steps + self.preview) + 1
+        self.road_buf = np.zeros((n, self.buf_len))
+        self.buf_t0 = np.zeros(n)  # time of each row's first sample
+        self.offsets = np.zeros(n, dtype=np.int64)
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.roads: list[Road | None] = [None] * n
+        self.states = np.zeros((n, kernel.N_STATE))
+        self.record = np.zeros((n, 1, kernel.N_OUT))
+        self._volts = np.zeros((n, 1))
+        self._bad = np.zeros(n, dtype=np.int64)
+        rw = cfg["reward"]
+        self.weights = np.array([rw["weights"][k] for k in ("acc", "sws", "dtl")])
+        self.scales = np.array([rw["a_ref"], rw["sws_limit"], self.static_load])
+        self.wk = rw["acc_weighting"] == "wk"
+        self.a_weighted = np.zeros(n)
+        if self.wk:
+            self.sos = wk_sos(cfg["control_frequency"])
+            self.wk_zi = np.zeros((self.sos.shape[0], n, 2))
+        self._build_observation_layout()
+        self.obs = np.zeros((n, self.obs_low.size), dtype=np.float32)
+        self.terms = np.zeros((n, 3))
+        self.reward = np.zeros(n)
+        self._refill_due = np.zeros(n, dtype=np.bool_)
+
+    # --- observation layout ------------------------------------------------------------------------
+    def _build_observation_layout(self) -> None:
+        obs_cfg = self.cfg["observation"]
+        names, cols, low, high, units = [], [], [], [], []
+        entries = list(SENSOR_OBS) + (list(FULL_STATE_OBS) if obs_cfg["full_state"] else [])
+        for name, col, bound, unit in entries:
+            names.append(name)
+            units.append(unit)
+            cols.append(-1 if col is None else _K[col])
+            if name == "voltage_filtered":
+                low.append(self.car.v_min if self.car.damper == "mr" else 0.0)
+                high.append(self.car.v_max if self.car.damper == "mr" else 0.0)
+            elif name == "z":
+                low.append(-self.car.mr.z_max)
+                high.append(self.car.mr.z_max)
+            else:
+                low.append(-bound)
+                high.append(bound)
+        if obs_cfg["damper_force"]:
+            names.append("damper_force")
+            units.append("N")
+            cols.append(_K["damper_force"])
+            low.append(-DAMPER_FORCE_BOUND)
+            high.append(DAMPER_FORCE_BOUND)
+        for k in range(1, self.preview + 1):
+            names.append(f"road_preview_{k}")
+            units.append("m")
+            cols.append(-1)
+            low.append(-PREVIEW_BOUND)
+            high.append(PREVIEW_BOUND)
+        self.obs_names = tuple(names)
+        self.obs_units = tuple(units)
+        self.obs_low = np.array(low, dtype=np.float32)
+        self.obs_high = np.array(high, dtype=np.float32)
+        self._record_cols = np.array([c for c in cols if c >= 0])
+        self._n_record_obs = len(self._record_cols)
+        self._road_obs = "x_road" in names
+        noise = obs_cfg["noise_std"]
+        self.noise_std = None if noise is None or not any(noise) else np.array(noise, dtype=float)
+
+    # --- episodes ----------------------------------------------------------------------------------
+    def reset_cars(self, idx: Sequence[int] | np.ndarray, roads: Sequence[Road], voltage: float) -> None:
+        """Put cars ``idx`` at rest at equilibrium on their new roads, with U = ``voltage``."""
+        v0 = voltage if self.car.damper == "mr" else 0.0
+        for i, road in zip(idx, roads, strict=True):
+            self.roads[i] = road
+            self.states[i] = self.car.initial_state(v0)
+            self.road_buf[i] = road.samples(0.0, 0.5 * self.h, self.buf_len)
+            self.buf_t0[i] = 0.0
+            self.offsets[i] = 0
+            self.steps[i] = 0
+            if self.wk:
+                self.wk_zi[:, i, :] = 0.0
+                self.a_weighted[i] = 0.0
+            self._refill_due[i] = False
+        idx = np.asarray(idx, dtype=np.int64)
+        fresh = np.empty((idx.size, kernel.N_OUT))
+        self.record[idx, 0] = kernel.observe(self.states[idx], self.road_buf[idx, 0], self.params, fresh)
+        _observe_into(self.record, self.road_buf, self.offsets, idx, self._record_cols, self._road_obs, self.preview,
+                      2 * self.m, self.obs)  # fmt: skip
+        self.terms[idx] = 0.0
+        self.reward[idx] = 0.0
+
+    def _refill(self, i: int) -> None:
+        """Move car i's road window forward: the episode outlived its buffer."""
+        t0 = self.buf_t0[i] + self.offsets[i] * 0.5 * self.h
+        self.road_buf[i] = self.roads[i].samples(t0, 0.5 * self.h, self.buf_len)  # type: ignore[union-attr]
+        self.buf_t0[i] = t0
+        self.offsets[i] = 0
+        self._refill_due[i] = False
+
+    def step(self, volts: np.ndarray) -> np.ndarray:
+        """Advance every car one control step with commands ``volts`` (n,).
+
+        Fills :attr:`obs`, :attr:`terms` and :attr:`reward`; returns the indices of cars whose state went
+        non-finite (their state is left at the start of the step).
+        """
+        if self._refill_due.any():
+            for i in np.nonzero(self._refill_due)[0]:
+                self._refill(int(i))
+        self._volts[:, 0] = volts
+        kernel.step_unchecked(self.states, self._volts, self.road_buf, self.offsets, self.h, self.m, self.params,
+                              self.record, self._bad)  # fmt: skip
+        if self.wk:
+            a = self.record[:, 0, _K["a_body"]]
+            out, self.wk_zi = signal.sosfilt(self.sos, a[None, :], axis=0, zi=self.wk_zi)
+            self.a_weighted[:] = out[0]
+        n_bad = _finish_step(self.record, self.road_buf, self.offsets, self.steps, self._bad, 2 * self.m,
+                             self._record_cols, self._road_obs, self.preview, self.buf_len, self.weights,
+                             self.scales, self.a_weighted, self.wk, self.obs, self.terms, self.reward,
+                             self._refill_due)  # fmt: skip
+        return np.nonzero(self._bad >= 0)[0] if n_bad else _NO_CARS
+
+    def observations(self, rng: np.random.Generator | None = None) -> np.ndarray:
+        """(n, obs_dim) float32 observations of the current records (with sensor noise if configured)."""
+        if self.noise_std is None or rng is None:
+            return self.obs.copy()
+        noisy = self.obs.copy()
+        noisy[:, :6] += (rng.normal(0.0, 1.0, (self.n, 6)) * self.noise_std).astype(np.float32)
+        return noisy
+
+    def channel(self, name: str) -> np.ndarray:
+        """One kernel output channel of every car, (n,)."""
+        return self.record[:, 0, _K[name]]
+
+
+_NO_CARS = np.zeros(0, dtype=np.int64)
+_A_BODY, _SWS, _DTL = _K["a_body"], _K["sws"], _K["dtl"]
+
+
+@njit(cache=True)
+def _observe_into(record, road_buf, offsets, idx, record_cols, road_obs, preview, two_m, obs):
+    """Observation rows ``idx`` from the records and the road buffer (layout of ``_build_observation_layout``)."""
+    for i in idx:
+        c = 0
+        for col in record_cols:
+            obs[i, c] = record[i, 0, col]
+            c += 1
+        if road_obs:
+            obs[i, c] = road_buf[i, offsets[i]]
+            c += 1
+        for k in range(1, preview + 1):
+            obs[i, c] = road_buf[i, offsets[i] + two_m * k]
+            c += 1
+
+
+@njit(cache=True)
+def _finish_step(record, road_buf, offsets, steps, bad, two_m, record_cols, road_obs, preview, buf_len, weights,
+                 scales, a_weighted, use_weighted, obs, terms, reward, refill_due):  # fmt: skip
+    """After a kernel step: move each car's road window on, write observations, reward terms and rewards,
+    and flag the cars whose next step (with its preview) would run past the road buffer. Returns the
+    number of non-finite cars."""
+    n = record.shape[0]
+    n_bad = 0
+    need = two_m * (1 + preview) + 1
+    for i in range(n):
+        if bad[i] >= 0:
+            n_bad += 1
+            continue
+        offsets[i] += two_m
+        steps[i] += 1
+        refill_due[i] = offsets[i] + need > buf_len
+        a = a_weighted[i] if use_weighted else record[i, 0, _A_BODY]
+        t0 = a / scales[0]
+        t1 = record[i, 0, _SWS] / scales[1]
+        t2 = record[i, 0, _DTL] / scales[2]
+        terms[i, 0] = t0 * t0
+        terms[i, 1] = t1 * t1
+        terms[i, 2] = t2 * t2
+        reward[i] = -(weights[0] * terms[i, 0] + weights[1] * terms[i, 1] + weights[2] * terms[i, 2])
+    _observe_into(record, road_buf, offsets, np.arange(n), record_cols, road_obs, preview, two_m, obs)
+    return n_bad

@@ -1,0 +1,175 @@
+"""Environment configuration: a nested dict in the HighwayEnv style, validated on every merge.
+
+``default_config()`` gives every key; ``merge_config(base, overrides)`` layers a partial dict on top and
+raises ``ValueError`` naming the dotted key of anything unknown or out of range.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Mapping
+from dataclasses import fields
+from typing import Any
+
+from .params import MRDamperParams, PassiveDamperParams, VehicleParams
+from .quarter_car import DAMPER_NAMES
+from .roads import ISO8608_CLASSES
+
+# Reward weights (see MRQuarterCarEnv's docstring, "Rewards"): each term is normalised by a physical
+# scale (a_ref, the rattle space, the static tire load), then weighted. The weights were chosen so
+# that on the default training roads the passive car's three terms are of one order (measured
+# means 0.46, 0.17, 0.31 with these weights) and neither 0 V nor 2 V is best on all three: an agent
+# must trade comfort against travel and road holding.
+DEFAULT_REWARD_WEIGHTS = {"acc": 1.0, "sws": 4.0, "dtl": 10.0}
+
+
+def default_config() -> dict[str, Any]:
+    """Every configuration key with its default value."""
+    return {
+        "damper": "mr",  # "mr" or "passive" (the passive car ignores the action)
+        "control_frequency": 100.0,  # Hz, policy rate; the command is held over each control step
+        "substeps": 2,  # physics substeps per control step (5 ms at 100 Hz: the accuracy-tested default)
+        "episode_duration": 10.0,  # s of road drawn per episode (the step limit is TimeLimit's)
+        "road": None,  # None: draw from road_sampler each episode; else a road spec (see roads_from_spec)
+        "road_sampler": {
+            "classes": ["A", "B", "C", "D"],
+            "class_weights": None,
+            "speed_range": [10.0, 30.0],  # m/s
+            "bump_probability": 0.2,
+            "bump_height_range": [0.02, 0.06],  # m
+            "bump_length_range": [1.0, 3.0],  # m
+        },
+        "reward": {
+            "weights": dict(DEFAULT_REWARD_WEIGHTS),
+            "a_ref": 1.0,  # m/s², body-acceleration scale
+            "sws_limit": 0.08,  # m, rattle space (also the bump-stop termination limit)
+            "acc_weighting": "none",  # "none" or "wk" (ISO 2631-1 Wk, a causal filter in the env state)
+        },
+        "observation": {
+            "full_state": False,  # add x_B, x_W, v_W, y, z and the road height
+            "preview_steps": 0,  # add the road height at the next K control steps
+            "damper_force": False,  # add the measured damper force (for force-tracking laws)
+            "noise_std": None,  # None or one std per default observation entry (same units)
+        },
+        "initial_voltage": 0.0,  # V, command the damper starts at rheological equilibrium with
+        "terminate_on_bump_stop": False,  # end the episode when |SWS| exceeds reward.sws_limit
+        "vehicle": {},  # overrides of VehicleParams fields
+        "mr_damper": {},  # overrides of MRDamperParams fields
+        "passive_damper": {},  # overrides of PassiveDamperParams fields
+    }
+
+
+_PARAM_SECTIONS = {"vehicle": VehicleParams, "mr_damper": MRDamperParams, "passive_damper": PassiveDamperParams}
+_FREE_FORM = {"road"}  # validated by roads_from_spec when used
+
+
+def merge_config(base: Mapping[str, Any], overrides: Mapping[str, Any] | None) -> dict[str, Any]:
+    """``base`` with ``overrides`` layered on (nested dicts merged key by key), validated."""
+    merged = copy.deepcopy(dict(base))
+    if overrides:
+        _merge_into(merged, overrides, "")
+    validate_config(merged)
+    return merged
+
+
+def _merge_into(target: dict[str, Any], overrides: Mapping[str, Any], prefix: str) -> None:
+    if not isinstance(overrides, Mapping):
+        raise ValueError(f"config{' ' + prefix.rstrip('.') if prefix else ''} must be a mapping, got {overrides!r}")
+    for key, value in overrides.items():
+        path = f"{prefix}{key}"
+        if key not in target:
+            known = ", ".join(sorted(target))
+            raise ValueError(f"config key {path!r} is unknown; known keys here: {known}")
+        if key in _PARAM_SECTIONS:
+            names = {f.name for f in fields(_PARAM_SECTIONS[key])}
+            if not isinstance(value, Mapping):
+                raise ValueError(f"config {path!r} must be a mapping of parameter overrides, got {value!r}")
+            for name in value:
+                if name not in names:
+                    raise ValueError(f"config key '{path}.{name}' is unknown; known: {', '.join(sorted(names))}")
+            target[key] = {**target[key], **value}
+        elif isinstance(target[key], dict) and key not in _FREE_FORM:
+            _merge_into(target[key], value, path + ".")
+        else:
+            target[key] = copy.deepcopy(value)
+
+
+def _number(cfg: Mapping[str, Any], path: str, *, positive=False, non_negative=False, integer=False) -> float:
+    node: Any = cfg
+    for part in path.split("."):
+        node = node[part]
+    ok = isinstance(node, (int, float)) and not isinstance(node, bool) and math.isfinite(node)
+    ok = ok and (not integer or float(node).is_integer())
+    ok = ok and (not positive or node > 0) and (not non_negative or node >= 0)
+    if not ok:
+        kind = "positive integer" if integer else "positive number" if positive else "non-negative number"
+        raise ValueError(f"config {path!r} must be a finite {kind}, got {node!r}")
+    return float(node)
+
+
+def _range(cfg: Mapping[str, Any], path: str, *, positive: bool) -> None:
+    section, key = path.split(".")
+    value = cfg[section][key]
+    if not (isinstance(value, (list, tuple)) and len(value) == 2):
+        raise ValueError(f"config {path!r} must be [low, high], got {value!r}")
+    lo, hi = value
+    for v in value:
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and (v > 0 if positive else v >= 0)):
+            raise ValueError(f"config {path!r} must hold finite {'positive' if positive else 'non-negative'} "
+                             f"numbers, got {value!r}")  # fmt: skip
+    if hi < lo:
+        raise ValueError(f"config {path!r} must be [low, high] with low <= high, got {value!r}")
+
+
+def validate_config(cfg: Mapping[str, Any]) -> None:
+    """Raise ``ValueError`` naming the first bad field."""
+    if cfg["damper"] not in DAMPER_NAMES:
+        raise ValueError(f"config 'damper' must be one of {', '.join(DAMPER_NAMES)}, got {cfg['damper']!r}")
+    _number(cfg, "control_frequency", positive=True)
+    _number(cfg, "substeps", positive=True, integer=True)
+    _number(cfg, "episode_duration", positive=True)
+    _number(cfg, "initial_voltage", non_negative=True)
+    for name in ("a_ref", "sws_limit"):
+        _number(cfg, f"reward.{name}", positive=True)
+    weights = cfg["reward"]["weights"]
+    if not isinstance(weights, Mapping) or set(weights) != set(DEFAULT_REWARD_WEIGHTS):
+        raise ValueError(f"config 'reward.weights' must give exactly {sorted(DEFAULT_REWARD_WEIGHTS)}, got {weights!r}")
+    for name in DEFAULT_REWARD_WEIGHTS:
+        _number(cfg, f"reward.weights.{name}", non_negative=True)
+    if cfg["reward"]["acc_weighting"] not in ("none", "wk"):
+        raise ValueError(
+            f"config 'reward.acc_weighting' must be 'none' or 'wk', got {cfg['reward']['acc_weighting']!r}"
+        )
+    obs = cfg["observation"]
+    for name in ("full_state", "damper_force"):
+        if not isinstance(obs[name], bool):
+            raise ValueError(f"config 'observation.{name}' must be true or false, got {obs[name]!r}")
+    _number(cfg, "observation.preview_steps", non_negative=True, integer=True)
+    noise = obs["noise_std"]
+    if noise is not None and not (
+        isinstance(noise, (list, tuple)) and len(noise) == 6
+        and all(isinstance(x, (int, float)) and math.isfinite(x) and x >= 0 for x in noise)
+    ):  # fmt: skip
+        raise ValueError(f"config 'observation.noise_std' must be null or 6 non-negative numbers, got {noise!r}")
+    if not isinstance(cfg["terminate_on_bump_stop"], bool):
+        raise ValueError(
+            f"config 'terminate_on_bump_stop' must be true or false, got {cfg['terminate_on_bump_stop']!r}"
+        )
+    rs = cfg["road_sampler"]
+    if not (isinstance(rs["classes"], (list, tuple)) and rs["classes"]):
+        raise ValueError(f"config 'road_sampler.classes' must list ISO 8608 classes, got {rs['classes']!r}")
+    for c in rs["classes"]:
+        if c not in ISO8608_CLASSES:
+            raise ValueError(f"config 'road_sampler.classes' has unknown class {c!r}; choose from A–H")
+    _range(cfg, "road_sampler.speed_range", positive=True)
+    _range(cfg, "road_sampler.bump_height_range", positive=False)
+    _range(cfg, "road_sampler.bump_length_range", positive=True)
+    p = rs["bump_probability"]
+    if not (isinstance(p, (int, float)) and 0 <= p <= 1):
+        raise ValueError(f"config 'road_sampler.bump_probability' must be in [0, 1], got {p!r}")
+    for section, cls in _PARAM_SECTIONS.items():
+        try:
+            cls(**cfg[section])
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"config {section!r}: {exc}") from None

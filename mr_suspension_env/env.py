@@ -1,0 +1,212 @@
+"""``MRQuarterCar-v0``: semi-active suspension control of a quarter car with an MR damper."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from . import kernel
+from .batch import CarBatch, build_sampler, road_from_spec
+from .config import default_config, merge_config
+from .fast_box import FastBox
+from .simulate import SimulationDiverged
+
+_A_BODY, _SWS, _DTL, _FORCE, _DAMPER_V, _U = (
+    kernel.OUTPUT_NAMES.index(k)
+    for k in ("a_body", "sws", "dtl", "damper_force", "damper_velocity", "voltage_filtered")
+)
+# Config keys a reset may change: the rest fix the spaces or the physics the env was built with.
+RESET_CONFIG_KEYS = frozenset({"road", "road_sampler", "reward", "initial_voltage", "terminate_on_bump_stop"})
+
+
+class MRQuarterCarEnv(gym.Env):
+    """
+    ## Description
+
+    The quarter car of El-Demerdash et al. (section 4, eqs. 20–28): a 240 kg body on a 16 kN/m spring
+    and a magneto-rheological damper (modified Bouc-Wen model, Table 1: Lord RD-1005-1), over a 36 kg
+    wheel on a 160 kN/m tire, driven by a road. The agent commands the damper voltage at the control
+    rate (100 Hz); the fluid follows through a first-order filter (σ = 190 s⁻¹), so the damping force
+    lags the command by ~5 ms. Low voltage gives a soft, comfortable ride; high voltage nearly locks
+    the suspension (2 V), which cuts suspension travel but passes road shocks to the body. Physics run
+    at 5 ms substeps by the package's one kernel (exact Bouc-Wen stroke map, RK4), float64 inside.
+
+    ## Action Space
+
+    `Box(0, v_max, (1,), float32)`: the commanded voltage in V (v_max = 2 by default, from the damper
+    parameters). Out-of-range actions are clipped to the box; a non-finite action raises `ValueError`.
+    With `config={"damper": "passive"}` the same env runs the passive car (c = 1080 N·s/m) and ignores
+    the action, so baselines share one code path.
+
+    ## Observation Space
+
+    `Box(low, high, (6 + options,), float32)`. By default only what sensors on a car measure:
+
+    | index | observation | unit | bound |
+    |---|---|---|---|
+    | 0 | body acceleration a_B | m/s² | ±500 |
+    | 1 | suspension working space SWS = x_B − x_W | m | ±0.5 |
+    | 2 | SWS rate (damper velocity) | m/s | ±20 |
+    | 3 | body velocity | m/s | ±20 |
+    | 4 | wheel acceleration | m/s² | ±5000 |
+    | 5 | filtered voltage U (eq. 28) | V | [0, v_max] |
+
+    Options (`config["observation"]`): `full_state` appends x_B, x_W (±5 m), v_W (±50 m/s), y (±5 m),
+    z (±z_max) and the road height x_r (±5 m); `damper_force` appends the measured damper force (±20 kN);
+    `preview_steps: K` appends the road height at the next K control steps (±5 m); `noise_std` adds
+    Gaussian sensor noise (one std per default entry, seeded by the env's RNG). The bounds are
+    physical envelopes, wider than anything seen over 10⁶ random steps on class H at 40 m/s.
+
+    ## Rewards
+
+    Named terms, returned in `info["reward_terms"]` and combined with `config["reward"]["weights"]`:
+
+        reward = −(w_acc·(a_B/a_ref)² + w_sws·(SWS/sws_limit)² + w_dtl·(DTL/(M_B+M_W)·g)²)
+
+    with a_ref = 1 m/s², sws_limit = 0.08 m and weights acc 1, sws 4, dtl 10 by default: on the
+    training roads the passive car's three terms are of one order, and neither 0 V nor 2 V wins all
+    three, so there is a real comfort / travel / road-holding trade-off to learn. `acc_weighting: "wk"`
+    uses the ISO 2631-1 Wk-weighted body acceleration instead (a causal filter carried in the env
+    state; at 100 Hz its bilinear design deviates from Wk near the Nyquist rate).
+
+    ## Starting State
+
+    At rest at static equilibrium on a new road: all displacements and velocities 0, y = x_B, z = 0,
+    U = `initial_voltage` (0 V). The road is drawn each episode from the training sampler (ISO 8608
+    classes A–D at 10–30 m/s, a haversine bump with probability 0.2) unless `config["road"]` or
+    `reset(options={"road": ...})` names one: a `Road`, `"paper-harmonic"`, `"paper-step"`, or a dict
+    such as `{"type": "iso8608", "road_class": "C", "speed": 20, "seed": 1}`.
+
+    ## Episode End
+
+    Truncation by `TimeLimit` after `max_episode_steps` (1000 = 10 s at 100 Hz). Termination only if
+    `terminate_on_bump_stop` is set and |SWS| exceeds `sws_limit`. A diverged simulation (never seen;
+    guarded anyway) raises `SimulationDiverged`.
+
+    ## Arguments
+
+    `gym.make("MRQuarterCar-v0", config={...}, render_mode=None | "rgb_array" | "human")`, where
+    `config` layers over `MRQuarterCarEnv.default_config()` (unknown keys raise `ValueError` naming
+    them). Keys: `damper`, `control_frequency`, `substeps`, `episode_duration`, `road`, `road_sampler`,
+    `reward`, `observation`, `initial_voltage`, `terminate_on_bump_stop`, `vehicle`, `mr_damper`,
+    `passive_damper`. `reset(options={"road": ..., "config": {...}})` changes the road or the keys in
+    `RESET_CONFIG_KEYS` for the coming episodes.
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}  # noqa: RUF012
+
+    def __init__(self, config: dict[str, Any] | None = None, render_mode: str | None = None) -> None:
+        self.config = merge_config(default_config(), config)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
+        self.render_mode = render_mode
+        self._setup()
+        self._renderer = None
+
+    @staticmethod
+    def default_config() -> dict[str, Any]:
+        return default_config()
+
+    def _setup(self) -> None:
+        self._batch = CarBatch(self.config, 1)
+        self._sampler = build_sampler(self.config)
+        car = self._batch.car
+        self.v_max = float(car.v_max)
+        self.action_space = FastBox(np.float32(car.v_min), np.float32(self.v_max), (1,), np.float32)
+        self.observation_space = spaces.Box(self._batch.obs_low, self._batch.obs_high, dtype=np.float32)
+        self._volts = np.zeros(1)
+        self._sws_limit = float(self.config["reward"]["sws_limit"])
+        self._terminate_on_bump_stop = bool(self.config["terminate_on_bump_stop"])
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        options = dict(options or {})
+        if "config" in options:
+            changes = options.pop("config")
+            bad = set(changes) - RESET_CONFIG_KEYS
+            if bad:
+                raise ValueError(f"reset config may change only {sorted(RESET_CONFIG_KEYS)}; got {sorted(bad)}")
+            self.config = merge_config(self.config, changes)
+            self._setup()
+        road_spec = options.pop("road", self.config["road"])
+        if options:
+            raise ValueError(f"unknown reset options {sorted(options)}; known: road, config")
+        road = (
+            self._sampler.sample(self.np_random)
+            if road_spec is None
+            else road_from_spec(road_spec, self.config["episode_duration"])
+        )
+        self.road = road
+        self._batch.reset_cars([0], [road], float(self.config["initial_voltage"]))
+        return self._batch.observations(self.np_random)[0], self._info(None)
+
+    def step(self, action):
+        v = _single_action(action)
+        self._volts[0] = min(max(v, 0.0), self.v_max)
+        bad = self._batch.step(self._volts)
+        if bad.size:
+            b = self._batch
+            raise SimulationDiverged(
+                f"state became non-finite at t={b.steps[0] * b.dt:.6g} s on {self.road!r}; last finite state "
+                f"[x_B, v_B, x_W, v_W, y, z, U] = {b.states[0].tolist()}"
+            )
+        info = self._info(float(self._volts[0]))
+        terminated = self._terminate_on_bump_stop and abs(info["sws"]) > self._sws_limit
+        obs = self._batch.observations(self.np_random)[0]
+        if self.render_mode == "human":
+            self.render()
+        return obs, float(self._batch.reward[0]), terminated, False, info
+
+    def _info(self, voltage: float | None) -> dict[str, Any]:
+        b = self._batch
+        rec = b.record[0, 0].tolist()
+        acc, sws, dtl = b.terms[0].tolist()
+        return {
+            "time": int(b.steps[0]) * b.dt,
+            "a_body": rec[_A_BODY],
+            "sws": rec[_SWS],
+            "dtl": rec[_DTL],
+            "damper_force": rec[_FORCE],
+            "damper_velocity": rec[_DAMPER_V],
+            "voltage": voltage if voltage is not None else rec[_U],
+            "voltage_filtered": rec[_U],
+            "reward_terms": {"acc": acc, "sws": sws, "dtl": dtl},
+        }
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' to gym.make")
+            return None
+        from .rendering import CarRenderer
+
+        if self._renderer is None:
+            self._renderer = CarRenderer(self._batch.car, self.render_mode)
+        return self._renderer.draw(self._batch.record[0, 0], self._batch.road_buf[0, self._batch.offsets[0]],
+                                   float(self._volts[0]), float(self._batch.steps[0] * self._batch.dt))  # fmt: skip
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def _single_action(action) -> float:
+    """The one voltage of an action (scalar or shape (1,)); non-finite raises naming it."""
+    try:
+        arr = np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"action must be a number (volts), got {action!r}") from None
+    if arr.size != 1:
+        raise ValueError(f"action must hold one voltage, got shape {arr.shape}")
+    v = float(arr.reshape(-1)[0])
+    if not math.isfinite(v):
+        raise ValueError(f"action must be finite, got {action!r}")
+    return v

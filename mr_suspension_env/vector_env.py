@@ -1,0 +1,179 @@
+"""Native vector version of ``MRQuarterCar-v0``: all cars advance in one kernel call.
+
+``gym.make_vec("MRQuarterCar-v0", num_envs=N, vectorization_mode="vector_entry_point", config={...})``.
+Autoreset is ``SAME_STEP``: when a car's episode ends, the step returns its next episode's first
+observation, with the last one in ``info["final_obs"]`` and its info in ``info["final_info"]``
+(masks ``_final_obs``, ``_final_info``). Car i seeded with s behaves exactly as the single env reset
+with s (same road draws, same physics), except for sensor noise, which the vector env draws from one
+batch generator.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+
+from .batch import CarBatch, build_sampler, road_from_spec
+from .config import default_config, merge_config
+from .fast_box import FastBox
+from .simulate import SimulationDiverged
+
+INFO_CHANNELS = ("a_body", "sws", "dtl", "damper_force", "damper_velocity", "voltage_filtered")
+
+
+class MRQuarterCarVectorEnv(VectorEnv):
+    """``num_envs`` quarter cars with one configuration; see :class:`~mr_suspension_env.env.MRQuarterCarEnv`."""
+
+    metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": ["rgb_array"], "render_fps": 50}  # noqa: RUF012
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        config: dict[str, Any] | None = None,
+        max_episode_steps: int | None = 1000,
+        render_mode: str | None = None,
+    ) -> None:
+        if not (isinstance(num_envs, (int, np.integer)) and num_envs >= 1):
+            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        if max_episode_steps is not None and not (
+            isinstance(max_episode_steps, (int, np.integer)) and max_episode_steps >= 1
+        ):
+            raise ValueError(f"max_episode_steps must be a positive integer or None, got {max_episode_steps!r}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.num_envs = int(num_envs)
+        self.config = merge_config(default_config(), config)
+        self.max_episode_steps = max_episode_steps
+        self.render_mode = render_mode
+        self._batch = CarBatch(self.config, self.num_envs)
+        self._sampler = build_sampler(self.config)
+        car = self._batch.car
+        self.v_max = float(car.v_max)
+        self.single_action_space = FastBox(np.float32(car.v_min), np.float32(self.v_max), (1,), np.float32)
+        self.action_space = FastBox(np.float32(car.v_min), np.float32(self.v_max), (self.num_envs, 1), np.float32)
+        self.single_observation_space = spaces.Box(self._batch.obs_low, self._batch.obs_high, dtype=np.float32)
+        self.observation_space = spaces.Box(
+            np.tile(self._batch.obs_low, (self.num_envs, 1)),
+            np.tile(self._batch.obs_high, (self.num_envs, 1)),
+            dtype=np.float32,
+        )
+        self._rngs: list[np.random.Generator] = [seeding.np_random()[0] for _ in range(self.num_envs)]
+        self._noise_rng = seeding.np_random()[0]
+        self._road_specs: list[Any] = [self.config["road"]] * self.num_envs
+        self._all = np.ones(self.num_envs, dtype=np.bool_)
+        self._renderer = None
+
+    # --- reset ---------------------------------------------------------------------------------------
+    def reset(self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None):
+        """Reset all cars (or those in ``options["reset_mask"]``). ``seed``: an int (car i gets seed + i) or
+        one seed per car. ``options["road"]``: a road for every car; ``options["roads"]``: one per car."""
+        options = dict(options or {})
+        mask = np.asarray(options.pop("reset_mask", self._all), dtype=np.bool_)
+        if mask.shape != (self.num_envs,):
+            raise ValueError(f"reset_mask must have shape ({self.num_envs},), got {mask.shape}")
+        if "road" in options:
+            self._road_specs = [options.pop("road")] * self.num_envs
+        if "roads" in options:
+            roads = list(options.pop("roads"))
+            if len(roads) != self.num_envs:
+                raise ValueError(f"options['roads'] must hold {self.num_envs} roads, got {len(roads)}")
+            self._road_specs = roads
+        if options:
+            raise ValueError(f"unknown reset options {sorted(options)}; known: road, roads, reset_mask")
+        if seed is not None:
+            seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, (int, np.integer)) else list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed must be an int or {self.num_envs} seeds, got {len(seeds)}")
+            for i in np.nonzero(mask)[0]:
+                self._rngs[i] = seeding.np_random(seeds[i])[0]
+            self._noise_rng = seeding.np_random(seeds[0])[0]
+        idx = np.nonzero(mask)[0]
+        self._reset_cars(idx)
+        return self._batch.observations(self._noise_rng), self._step_info(np.zeros(self.num_envs))
+
+    def _reset_cars(self, idx: np.ndarray) -> None:
+        duration = self.config["episode_duration"]
+        roads = [
+            self._sampler.sample(self._rngs[i]) if self._road_specs[i] is None
+            else road_from_spec(self._road_specs[i], duration)
+            for i in idx
+        ]  # fmt: skip
+        self._batch.reset_cars(idx, roads, float(self.config["initial_voltage"]))
+
+    # --- step ----------------------------------------------------------------------------------------
+    def step(self, actions):
+        b = self._batch
+        a = np.asarray(actions, dtype=np.float64)
+        if a.size != self.num_envs:
+            raise ValueError(f"actions must hold {self.num_envs} voltages, got shape {a.shape}")
+        a = a.reshape(self.num_envs)
+        finite = np.isfinite(a)
+        if not finite.all():
+            i = int(np.argmin(finite))
+            raise ValueError(f"actions must be finite; car {i} got {a[i]!r}")
+        volts = np.clip(a, b.car.v_min, self.v_max)
+        bad = b.step(volts)
+        if bad.size:
+            i = int(bad[0])
+            raise SimulationDiverged(
+                f"car {i}: state became non-finite at t={b.steps[i] * b.dt:.6g} s on {b.roads[i]!r}; last finite "
+                f"state [x_B, v_B, x_W, v_W, y, z, U] = {b.states[i].tolist()}"
+            )
+        rewards = b.reward.copy()
+        if self.config["terminate_on_bump_stop"]:
+            terminated = np.abs(b.channel("sws")) > self.config["reward"]["sws_limit"]
+        else:
+            terminated = np.zeros(self.num_envs, dtype=np.bool_)
+        if self.max_episode_steps is None:
+            truncated = np.zeros(self.num_envs, dtype=np.bool_)
+        else:
+            truncated = (b.steps >= self.max_episode_steps) & ~terminated
+        obs = b.observations(self._noise_rng)
+        info = self._step_info(volts)
+        done = terminated | truncated
+        if done.any():
+            idx = np.nonzero(done)[0]
+            final_obs = np.empty(self.num_envs, dtype=object)
+            final_info = np.empty(self.num_envs, dtype=object)
+            for i in idx:
+                final_obs[i] = obs[i].copy()
+                final_info[i] = {k: (v[i] if k != "reward_terms" else {t: x[i] for t, x in v.items()})
+                                 for k, v in info.items() if not k.startswith("_")}  # fmt: skip
+            self._reset_cars(idx)
+            obs[idx] = b.observations(self._noise_rng)[idx]
+            info = self._step_info(volts)
+            info.update(final_obs=final_obs, _final_obs=done.copy(), final_info=final_info, _final_info=done.copy())
+        return obs, rewards, terminated, truncated, info
+
+    def _step_info(self, volts: np.ndarray) -> dict[str, Any]:
+        b = self._batch
+        info: dict[str, Any] = {name: b.channel(name).copy() for name in INFO_CHANNELS}
+        info["voltage"] = np.asarray(volts, dtype=float).copy()
+        info["time"] = b.steps * b.dt
+        info["reward_terms"] = {"acc": b.terms[:, 0].copy(), "sws": b.terms[:, 1].copy(), "dtl": b.terms[:, 2].copy()}
+        for key in list(info):
+            info["_" + key] = self._all
+        return info
+
+    def render(self):
+        """rgb_array of car 0."""
+        if self.render_mode is None:
+            return None
+        from .rendering import CarRenderer
+
+        if self._renderer is None:
+            self._renderer = CarRenderer(self._batch.car, "rgb_array")
+        b = self._batch
+        return self._renderer.draw(
+            b.record[0, 0], b.road_buf[0, b.offsets[0]], float(b._volts[0, 0]), float(b.steps[0] * b.dt)
+        )
+
+    def close_extras(self, **kwargs: Any) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
