@@ -48,18 +48,21 @@ class MRQuarterCarEnv(gym.Env):
 
     | index | observation | unit | bound |
     |---|---|---|---|
-    | 0 | body acceleration a_B | m/s² | ±500 |
-    | 1 | suspension working space SWS = x_B − x_W | m | ±0.5 |
-    | 2 | SWS rate (damper velocity) | m/s | ±20 |
-    | 3 | body velocity | m/s | ±20 |
-    | 4 | wheel acceleration | m/s² | ±5000 |
+    | 0 | body acceleration a_B | m/s² | ±2000 |
+    | 1 | suspension working space SWS = x_B − x_W | m | ±5 |
+    | 2 | SWS rate (damper velocity) | m/s | ±200 |
+    | 3 | body velocity | m/s | ±100 |
+    | 4 | wheel acceleration | m/s² | ±20000 |
     | 5 | filtered voltage U (eq. 28) | V | [0, v_max] |
 
-    Options (`config["observation"]`): `full_state` appends x_B, x_W (±5 m), v_W (±50 m/s), y (±5 m),
-    z (±z_max) and the road height x_r (±5 m); `damper_force` appends the measured damper force (±20 kN);
-    `preview_steps: K` appends the road height at the next K control steps (±5 m); `noise_std` adds
-    Gaussian sensor noise (one std per default entry, seeded by the env's RNG). The bounds are
-    physical envelopes, wider than anything seen over 10⁶ random steps on class H at 40 m/s.
+    Options (`config["observation"]`), appended in this order: `full_state` adds x_B, x_W (±20 m),
+    v_W (±200 m/s), y (±20 m), z (±z_max); `damper_force` adds the measured damper force (±10⁶ N);
+    `full_state` then adds the road height x_r (±20 m); `preview_steps: K` adds the road height at the
+    next K control steps (±20 m each). `noise_std` adds Gaussian sensor noise to the six default
+    entries (one std each, same units, drawn from the env's seeded RNG). The bounds are envelopes
+    about 3× the largest values seen over 10⁶ random bang-bang steps on class H at 40 m/s and ±0.2 m
+    steps (an absurdly rough road: 1.6 m of suspension travel); normal roads stay far inside. The
+    env's `observation_names` lists the entries.
 
     ## Rewards
 
@@ -122,6 +125,7 @@ class MRQuarterCarEnv(gym.Env):
         self.v_max = float(car.v_max)
         self.action_space = FastBox(np.float32(car.v_min), np.float32(self.v_max), (1,), np.float32)
         self.observation_space = spaces.Box(self._batch.obs_low, self._batch.obs_high, dtype=np.float32)
+        self.observation_names = self._batch.obs_names
         self._volts = np.zeros(1)
         self._sws_limit = float(self.config["reward"]["sws_limit"])
         self._terminate_on_bump_stop = bool(self.config["terminate_on_bump_stop"])
@@ -158,7 +162,7 @@ class MRQuarterCarEnv(gym.Env):
                 f"state became non-finite at t={b.steps[0] * b.dt:.6g} s on {self.road!r}; last finite state "
                 f"[x_B, v_B, x_W, v_W, y, z, U] = {b.states[0].tolist()}"
             )
-        info = self._info(float(self._volts[0]))
+        info = self._info(float(self._batch._volts[0, 0]))
         terminated = self._terminate_on_bump_stop and abs(info["sws"]) > self._sws_limit
         obs = self._batch.observations(self.np_random)[0]
         if self.render_mode == "human":

@@ -193,7 +193,7 @@ def _rollout_block(i0, i1, states, volts, road, offsets, h, m, p, out, bad):
             states[i, 4],
             states[i, 5],
             _coefficients(states[i, 6], p),
-            road[i, 0],
+            road[i, offsets[i]],
             p,
         )
         rates[c, 0], rates[c, 1], rates[c, 2], rates[c, 3] = ab, aw, yd, r

@@ -62,6 +62,7 @@ class MRQuarterCarVectorEnv(VectorEnv):
             np.tile(self._batch.obs_high, (self.num_envs, 1)),
             dtype=np.float32,
         )
+        self.observation_names = self._batch.obs_names
         self._rngs: list[np.random.Generator] = [seeding.np_random()[0] for _ in range(self.num_envs)]
         self._noise_rng = seeding.np_random()[0]
         self._road_specs: list[Any] = [self.config["road"]] * self.num_envs
@@ -133,6 +134,7 @@ class MRQuarterCarVectorEnv(VectorEnv):
             truncated = np.zeros(self.num_envs, dtype=np.bool_)
         else:
             truncated = (b.steps >= self.max_episode_steps) & ~terminated
+        volts = b._volts[:, 0]  # as applied (zero for the passive car)
         obs = b.observations(self._noise_rng)
         info = self._step_info(volts)
         done = terminated | truncated

@@ -85,3 +85,17 @@ def test_rollout_rejects_misshaped_road():
     car = QuarterCar()
     with pytest.raises(ValueError, match="road must have shape"):
         kernel.rollout(np.zeros((2, 7)), np.zeros((2, 3)), np.zeros((2, 5)), 0.005, 2, car.packed)
+
+
+def test_stepping_one_interval_at_a_time_with_offsets_equals_one_rollout():
+    car = QuarterCar()
+    n, k, m = 3, 20, 2
+    roads = np.stack([road_samples(ISO8608Road("C", 20.0, 1.0, seed=i), 0, 0.01, m, k) for i in range(n)])
+    volts = np.random.default_rng(4).uniform(0, 2, (n, k))
+    whole = np.tile(car.initial_state(0.0), (n, 1))
+    out, _ = kernel.rollout(whole, volts, roads, 0.005, m, car.packed)
+    split = np.tile(car.initial_state(0.0), (n, 1))
+    for j in range(k):
+        o, _ = kernel.rollout(split, volts[:, j : j + 1], roads, 0.005, m, car.packed, offsets=np.full(n, 2 * m * j))
+        np.testing.assert_array_equal(o[:, 0], out[:, j])
+    np.testing.assert_array_equal(split, whole)

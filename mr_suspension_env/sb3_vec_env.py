@@ -1,0 +1,80 @@
+"""Stable-Baselines3 ``VecEnv`` over the native vector env: SB3 trains on all cars in one kernel call.
+
+SB3's conventions: ``reset()`` returns observations only (seeds set by ``seed()`` apply to the next
+reset), ``step_wait`` returns ``dones = terminated | truncated`` and one info dict per env, where a
+finished env carries ``terminal_observation`` and ``TimeLimit.truncated``; the returned observation is
+already the next episode's first (our env's ``SAME_STEP`` autoreset is exactly this).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
+
+from .vector_env import MRQuarterCarVectorEnv
+
+
+class SB3VecEnv(VecEnv):
+    def __init__(self, venv: MRQuarterCarVectorEnv) -> None:
+        self.venv = venv
+        super().__init__(venv.num_envs, venv.single_observation_space, venv.single_action_space)
+        self._actions: np.ndarray | None = None
+
+    @classmethod
+    def make(cls, num_envs: int, config: dict[str, Any] | None = None, max_episode_steps: int = 1000) -> SB3VecEnv:
+        return cls(MRQuarterCarVectorEnv(num_envs, config=config, max_episode_steps=max_episode_steps))
+
+    def reset(self) -> np.ndarray:
+        seeds = None if all(s is None for s in self._seeds) else [s for s in self._seeds]
+        options = self._options[0] if self._options and self._options[0] else None
+        obs, _ = self.venv.reset(seed=seeds, options=options)
+        self._reset_seeds()
+        self._reset_options()
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = actions
+
+    def step_wait(self) -> VecEnvStepReturn:
+        obs, rewards, terminated, truncated, info = self.venv.step(self._actions)
+        dones = terminated | truncated
+        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        if dones.any():
+            final_obs = info["final_obs"]
+            for i in np.nonzero(dones)[0]:
+                infos[i] = {
+                    "terminal_observation": final_obs[i],
+                    "TimeLimit.truncated": bool(truncated[i] and not terminated[i]),
+                    **{k: v for k, v in info["final_info"][i].items() if k != "reward_terms"},
+                }
+        return obs, rewards.astype(np.float32), dones, infos
+
+    def close(self) -> None:
+        self.venv.close()
+
+    def _indices(self, indices: VecEnvIndices) -> Sequence[int]:
+        if indices is None:
+            return range(self.num_envs)
+        if isinstance(indices, int):
+            return [indices]
+        return list(indices)
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        value = getattr(self.venv, attr_name)
+        return [value for _ in self._indices(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        setattr(self.venv, attr_name, value)
+
+    def env_method(self, method_name: str, *method_args, indices: VecEnvIndices = None, **method_kwargs) -> list[Any]:
+        result = getattr(self.venv, method_name)(*method_args, **method_kwargs)
+        return [result for _ in self._indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
+        return [False for _ in self._indices(indices)]
+
+    def get_images(self) -> Iterable[np.ndarray | None]:
+        return [self.venv.render()] + [None] * (self.num_envs - 1)
