@@ -150,7 +150,9 @@ class CarBatch:
             low.append(-DAMPER_FORCE_BOUND)
             high.append(DAMPER_FORCE_BOUND)
         # Entries read from the road buffer come last, in the order _observe_into writes them.
-        road_names = (["x_road"] if obs_cfg["full_state"] else []) + [f"road_preview_{k}" for k in range(1, self.preview + 1)]
+        road_names = (["x_road"] if obs_cfg["full_state"] else []) + [
+            f"road_preview_{k}" for k in range(1, self.preview + 1)
+        ]
         for name in road_names:
             names.append(name)
             units.append("m")

@@ -78,7 +78,7 @@ def test_reward_terms_info_and_weights():
     env = MRQuarterCarEnv(config={"road": "paper-harmonic"})
     env.reset(seed=0)
     for _ in range(50):
-        obs, reward, term, trunc, info = env.step(np.array([1.0], np.float32))
+        obs, reward, _term, _trunc, info = env.step(np.array([1.0], np.float32))
     t = info["reward_terms"]
     assert reward == pytest.approx(-(1.0 * t["acc"] + 4.0 * t["sws"] + 10.0 * t["dtl"]))
     assert t["acc"] == pytest.approx(info["a_body"] ** 2)
@@ -87,7 +87,9 @@ def test_reward_terms_info_and_weights():
     for key in ("a_body", "sws", "dtl", "damper_force", "voltage", "voltage_filtered", "time"):
         assert np.isfinite(info[key])
     assert obs[0] == pytest.approx(info["a_body"], rel=1e-6) and obs[1] == pytest.approx(info["sws"], rel=1e-6)
-    env2 = MRQuarterCarEnv(config={"road": "paper-harmonic", "reward": {"weights": {"acc": 0.0, "sws": 1.0, "dtl": 0.0}}})
+    env2 = MRQuarterCarEnv(
+        config={"road": "paper-harmonic", "reward": {"weights": {"acc": 0.0, "sws": 1.0, "dtl": 0.0}}}
+    )
     env2.reset(seed=0)
     for _ in range(50):
         _, r2, *_ = env2.step(np.array([1.0], np.float32))
@@ -188,7 +190,11 @@ def test_observation_options():
 
 def test_sensor_noise_is_seeded():
     cfg = {"observation": {"noise_std": [0.1, 0.001, 0.01, 0.01, 1.0, 0.0]}, "road": "paper-harmonic"}
-    a, b, clean = MRQuarterCarEnv(config=cfg), MRQuarterCarEnv(config=cfg), MRQuarterCarEnv(config={"road": "paper-harmonic"})
+    a, b, clean = (
+        MRQuarterCarEnv(config=cfg),
+        MRQuarterCarEnv(config=cfg),
+        MRQuarterCarEnv(config={"road": "paper-harmonic"}),
+    )
     for e in (a, b, clean):
         e.reset(seed=5)
     oa = [a.step(np.array([1.0], np.float32))[0] for _ in range(20)]
