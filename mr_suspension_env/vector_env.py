@@ -116,7 +116,7 @@ class MRQuarterCarVectorEnv(VectorEnv):
         finite = np.isfinite(a)
         if not finite.all():
             i = int(np.argmin(finite))
-            raise ValueError(f"actions must be finite; car {i} got {a[i]!r}")
+            raise ValueError(f"actions must be finite; car {i} got {float(a[i])!r}")
         volts = np.clip(a, b.car.v_min, self.v_max)
         bad = b.step(volts)
         if bad.size:
