@@ -201,7 +201,8 @@ def _hermite(height, slope, dx, d0, dd, n, derivative):
         g = g0 + k * dg
         j = int(g)
         u = g - j
-        j %= m
+        while j >= m:  # an episode's travel is far shorter than the bank: at most one wrap, no modulo
+            j -= m
         j1 = j + 1 if j + 1 < m else 0
         u2 = u * u
         if derivative:
@@ -295,6 +296,14 @@ class BumpRoad(Road):
     def velocity(self, t: np.ndarray) -> np.ndarray:
         phase, on = self._phase(t)
         return np.where(on, 0.5 * self.height * np.sin(phase) * 2 * np.pi * self.speed / self.length, 0.0)
+
+    def samples(self, t0: float, dt: float, n: int) -> np.ndarray:
+        out = np.zeros(n)  # evaluate only where the bump is
+        k0 = max(0, math.floor((self.start - t0) / dt))
+        k1 = min(n, math.ceil((self.start + self.length / self.speed - t0) / dt) + 1)
+        if k1 > k0:
+            out[k0:k1] = self.position(t0 + np.arange(k0, k1) * dt)
+        return out
 
 
 @dataclass(frozen=True)

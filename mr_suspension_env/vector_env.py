@@ -18,6 +18,7 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 
+from . import kernel
 from .batch import CarBatch, build_sampler, road_from_spec
 from .config import default_config, merge_config
 from .fast_box import FastBox
@@ -67,6 +68,8 @@ class MRQuarterCarVectorEnv(VectorEnv):
         self._noise_rng = seeding.np_random()[0]
         self._road_specs: list[Any] = [self.config["road"]] * self.num_envs
         self._all = np.ones(self.num_envs, dtype=np.bool_)
+        self._info_cols = np.array([kernel.OUTPUT_NAMES.index(c) for c in INFO_CHANNELS])
+        self._masks = {"_" + k: self._all for k in (*INFO_CHANNELS, "voltage", "time", "reward_terms")}
         self._renderer = None
 
     # --- reset ---------------------------------------------------------------------------------------
@@ -113,9 +116,8 @@ class MRQuarterCarVectorEnv(VectorEnv):
         if a.size != self.num_envs:
             raise ValueError(f"actions must hold {self.num_envs} voltages, got shape {a.shape}")
         a = a.reshape(self.num_envs)
-        finite = np.isfinite(a)
-        if not finite.all():
-            i = int(np.argmin(finite))
+        if not np.isfinite(a.sum()):  # one reduction on the hot path; find the culprit only if needed
+            i = int(np.argmin(np.isfinite(a)))
             raise ValueError(f"actions must be finite; car {i} got {float(a[i])!r}")
         volts = np.clip(a, b.car.v_min, self.v_max)
         bad = b.step(volts)
@@ -154,12 +156,13 @@ class MRQuarterCarVectorEnv(VectorEnv):
 
     def _step_info(self, volts: np.ndarray) -> dict[str, Any]:
         b = self._batch
-        info: dict[str, Any] = {name: b.channel(name).copy() for name in INFO_CHANNELS}
-        info["voltage"] = np.asarray(volts, dtype=float).copy()
+        rows = b.record[:, 0, self._info_cols].T.copy()  # one fresh array; the entries are its rows
+        info: dict[str, Any] = dict(zip(INFO_CHANNELS, rows, strict=True))
+        info["voltage"] = np.array(volts, dtype=float)
         info["time"] = b.steps * b.dt
-        info["reward_terms"] = {"acc": b.terms[:, 0].copy(), "sws": b.terms[:, 1].copy(), "dtl": b.terms[:, 2].copy()}
-        for key in list(info):
-            info["_" + key] = self._all
+        terms = b.terms.T.copy()
+        info["reward_terms"] = {"acc": terms[0], "sws": terms[1], "dtl": terms[2]}
+        info.update(self._masks)
         return info
 
     def render(self):

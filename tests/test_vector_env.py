@@ -47,7 +47,7 @@ def test_make_vec_sync_and_async_modes(mode):
     venv = gym.make_vec("MRQuarterCar-v0", num_envs=2, vectorization_mode=mode)
     obs, _ = venv.reset(seed=1)
     for _ in range(5):
-        obs, rew, term, trunc, _ = venv.step(venv.action_space.sample())
+        obs, rew, _term, _trunc, _ = venv.step(venv.action_space.sample())
     assert obs.shape == (2, 6) and np.isfinite(obs).all() and np.isfinite(rew).all()
     venv.close()
 
@@ -85,7 +85,7 @@ def test_extreme_inputs_give_no_non_finite_value_and_stay_in_the_box():
     rng = np.random.default_rng(0)
     low, high = venv.single_observation_space.low, venv.single_observation_space.high
     for _ in range(steps):
-        obs, rew, term, trunc, info = venv.step(rng.choice([0.0, 2.0], (n, 1)))
+        obs, rew, _term, _trunc, info = venv.step(rng.choice([0.0, 2.0], (n, 1)))
         assert np.isfinite(obs).all() and np.isfinite(rew).all()
         assert (obs >= low).all() and (obs <= high).all()
         assert np.isfinite(info["damper_force"]).all() and np.isfinite(info["dtl"]).all()
@@ -99,8 +99,8 @@ def test_sb3_adapter_runs_ppo_and_reports_terminal_observations():
     env.seed(3)
     obs = env.reset()
     assert obs.shape == (4, 6)
-    for t in range(20):
-        obs, rew, dones, infos = env.step(np.ones((4, 1), np.float32))
+    for _t in range(20):
+        obs, _rew, dones, infos = env.step(np.ones((4, 1), np.float32))
     assert dones.all() and all(info["TimeLimit.truncated"] for info in infos)
     assert all(info["terminal_observation"].shape == (6,) for info in infos)
     assert np.all(obs == 0)  # already the next episode's first observation
