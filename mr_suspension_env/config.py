@@ -17,11 +17,12 @@ from .quarter_car import DAMPER_NAMES
 from .roads import ISO8608_CLASSES
 
 # Reward weights (see MRQuarterCarEnv's docstring, "Rewards"): each term is normalised by a physical
-# scale (a_ref, the rattle space, the static tire load), then weighted. The weights were chosen so
-# that on the default training roads the passive car's three terms are of one order (measured
-# means 0.46, 0.17, 0.31 with these weights) and neither 0 V nor 2 V is best on all three: an agent
-# must trade comfort against travel and road holding.
-DEFAULT_REWARD_WEIGHTS = {"acc": 1.0, "sws": 4.0, "dtl": 10.0}
+# scale (a_ref, the rattle space, the static tire load), then weighted. Chosen from
+# benchmarks/reward_terms.py (128 training-road episodes): the passive car's weighted terms are then
+# about equal (2.41, 2.29, 2.21 per step), and constant voltages cost 8.12 (0 V), 6.89 (0.25 V),
+# 7.14 (0.5 V), 9.08 (1 V), 15.05 (2 V) against 6.91 passive: comfort, travel and road holding pull
+# different ways, so a controller has a real trade-off to learn.
+DEFAULT_REWARD_WEIGHTS = {"acc": 1.0, "sws": 100.0, "dtl": 30.0}
 
 
 def default_config() -> dict[str, Any]:

@@ -70,9 +70,11 @@ class MRQuarterCarEnv(gym.Env):
 
         reward = −(w_acc·(a_B/a_ref)² + w_sws·(SWS/sws_limit)² + w_dtl·(DTL/(M_B+M_W)·g)²)
 
-    with a_ref = 1 m/s², sws_limit = 0.08 m and weights acc 1, sws 4, dtl 10 by default: on the
-    training roads the passive car's three terms are of one order, and neither 0 V nor 2 V wins all
-    three, so there is a real comfort / travel / road-holding trade-off to learn. `acc_weighting: "wk"`
+    with a_ref = 1 m/s², sws_limit = 0.08 m and weights acc 1, sws 100, dtl 30 by default: on the
+    training roads the passive car's three weighted terms are about equal (2.4, 2.3, 2.2 per step),
+    0 V costs 8.1 and 2 V 15.1 per step against 6.9 passive, and the best constant voltage (0.25 V,
+    6.9) only ties the passive car: there is a real comfort / travel / road-holding trade-off to learn
+    (`benchmarks/reward_terms.py` prints the table). `acc_weighting: "wk"`
     uses the ISO 2631-1 Wk-weighted body acceleration instead (a causal filter carried in the env
     state; at 100 Hz its bilinear design deviates from Wk near the Nyquist rate).
 

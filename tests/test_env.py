@@ -80,7 +80,7 @@ def test_reward_terms_info_and_weights():
     for _ in range(50):
         obs, reward, _term, _trunc, info = env.step(np.array([1.0], np.float32))
     t = info["reward_terms"]
-    assert reward == pytest.approx(-(1.0 * t["acc"] + 4.0 * t["sws"] + 10.0 * t["dtl"]))
+    assert reward == pytest.approx(-(1.0 * t["acc"] + 100.0 * t["sws"] + 30.0 * t["dtl"]))
     assert t["acc"] == pytest.approx(info["a_body"] ** 2)
     assert t["sws"] == pytest.approx((info["sws"] / 0.08) ** 2)
     assert t["dtl"] == pytest.approx((info["dtl"] / env._batch.static_load) ** 2)
