@@ -134,9 +134,9 @@ class CarBatch:
             names.append(name)
             units.append(unit)
             cols.append(-1 if col is None else _K[col])
-            if name == "voltage_filtered":
-                low.append(self.car.v_min if self.car.damper == "mr" else 0.0)
-                high.append(self.car.v_max if self.car.damper == "mr" else 0.0)
+            if name == "voltage_filtered":  # the passive car's stays 0, inside the same box
+                low.append(self.car.v_min)
+                high.append(self.car.v_max)
             elif name == "z":
                 low.append(-self.car.mr.z_max)
                 high.append(self.car.mr.z_max)

@@ -132,6 +132,27 @@ def cmd_response(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_tune_baselines(args: argparse.Namespace) -> int:
+    from agents import tuning
+
+    out = Path(args.out)
+    if args.episodes < 1:
+        raise CLIError(f"--episodes must be at least 1, got {args.episodes}")
+    refuse_overwrite([out], args.force)
+    names = args.controllers or list(tuning.GRIDS)
+    unknown = [n for n in names if n not in tuning.GRIDS]
+    if unknown:
+        raise CLIError(f"unknown controller(s) {unknown}; tunable: {', '.join(tuning.GRIDS)}")
+    results = {}
+    for name in names:
+        results[name] = tuning.tune_controller(name, args.episodes, args.seed)
+        r = results[name]
+        print(f"{name:20s} {r['objective']:10.1f} (0 V: {r['objective_0V']:.1f})  {r['params']}", flush=True)
+    tuning.write_baselines(results, out, args.episodes, args.seed)
+    print(f"wrote {out}")
+    return 0
+
+
 def cmd_paper(args: argparse.Namespace) -> int:
     from . import paper
 
@@ -180,6 +201,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--csv", help="CSV file of the gains")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.set_defaults(func=cmd_response)
+
+    p = sub.add_parser("tune-baselines", help="tune the classic controllers on training roads")
+    p.add_argument("--episodes", type=int, default=64, help="training-road episodes per candidate (default 64)")
+    p.add_argument("--seed", type=int, default=7, help="seed of the tuning roads (default 7)")
+    p.add_argument("--controllers", nargs="*", help="subset to tune (default: all)")
+    p.add_argument("--out", default="configs/baselines.yml", help="YAML file (default configs/baselines.yml)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing file")
+    p.set_defaults(func=cmd_tune_baselines)
 
     p = sub.add_parser("paper", help="reproduce the paper's section 4 (Figs. 18–20 and a table)")
     p.add_argument("--out", default="out/paper", help="output folder (default out/paper)")

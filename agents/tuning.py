@@ -1,0 +1,113 @@
+"""Tune each baseline's gains and voltage levels on the training-road distribution.
+
+Objective: the mean episode return (the env's default reward) over ``episodes`` training-road
+episodes drawn with ``seed`` — the training sampler's bank roads, never the evaluation suite's roads.
+Every candidate sees the same roads (common random numbers). Search: the grid below, then a
+coordinate refinement around the best point at half, then quarter, of the grid spacing. Each grid
+contains the law's 0 V special case, so a tuned law can never score below constant 0 V.
+Deterministic for a seed.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .baselines import CONTROLLERS, env_config_for, make_controller, observation_names_for
+from .rollout import episode_returns
+
+GRIDS: dict[str, dict[str, list[float]]] = {
+    "constant": {"voltage": [0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0]},
+    "skyhook": {"v_on": [0.0, 0.25, 0.5, 1.0, 2.0], "v_off": [0.0, 0.1, 0.25]},
+    "skyhook_continuous": {"gain": [0.0, 0.1, 0.25, 0.5, 1.0, 2.0], "v_off": [0.0, 0.1, 0.25]},
+    "groundhook": {"v_on": [0.0, 0.25, 0.5, 1.0, 2.0], "v_off": [0.0, 0.1, 0.25]},
+    "hybrid": {"alpha": [0.0, 0.25, 0.5, 0.75, 1.0], "gain": [0.0, 0.5, 1.0, 2.0, 4.0, 8.0]},
+    "add": {"v_on": [0.0, 0.25, 0.5, 1.0, 2.0], "v_off": [0.0, 0.1, 0.25]},
+    "sh_add": {
+        "alpha": [2 * math.pi * f for f in (0.5, 1.0, 2.0, 4.0)],
+        "v_on": [0.0, 0.25, 0.5, 1.0, 2.0],
+        "v_off": [0.0, 0.1, 0.25],
+    },
+    "clipped_optimal": {"v_on": [0.0, 0.25, 0.5, 1.0, 2.0], "rho": [1e-4, 1e-3, 1e-2, 1e-1]},
+    "inverse_model": {"c_sky": [0.0, 250.0, 500.0, 1000.0, 2000.0, 4000.0, 8000.0]},
+}
+LOWER = {"alpha": 0.0, "v_on": 0.0, "v_off": 0.0, "voltage": 0.0, "gain": 0.0, "c_sky": 0.0, "rho": 1e-6}
+UPPER = {"alpha": None, "v_on": 2.0, "v_off": 2.0, "voltage": 2.0, "gain": None, "c_sky": None, "rho": None}
+UNIT_INTERVAL = {"hybrid": {"alpha"}}  # parameters that must stay in [0, 1]
+
+
+def _objective(name: str, episodes: int, seed: int) -> Callable[[Mapping[str, float]], float]:
+    names = observation_names_for(CONTROLLERS[name])
+    cache: dict[tuple, float] = {}
+
+    def score(params: Mapping[str, float]) -> float:
+        key = tuple(sorted(params.items()))
+        if key not in cache:
+            c = make_controller(name, observation_names=names, tuned=False, **params)
+            cache[key] = float(np.mean(episode_returns(c, env_config_for(c), episodes, seed)))
+        return cache[key]
+
+    return score
+
+
+def _clamp(name: str, param: str, value: float) -> float:
+    lo, hi = LOWER[param], UPPER[param]
+    if param in UNIT_INTERVAL.get(name, ()):
+        hi = 1.0
+    value = max(value, lo)
+    value = min(value, hi) if hi is not None else value
+    return float(f"{value:.6g}")  # readable values in the YAML, and the exact ones that were scored
+
+
+def tune_controller(name: str, episodes: int, seed: int) -> dict[str, Any]:
+    """Best parameters of one law, its objective, and the 0 V objective on the same roads."""
+    grid = GRIDS[name]
+    score = _objective(name, episodes, seed)
+    keys = list(grid)
+    best = max((dict(zip(keys, combo, strict=True)) for combo in itertools.product(*grid.values())), key=score)
+    for fraction in (0.5, 0.25):  # coordinate refinement around the best grid point
+        for key in keys:
+            values = sorted(grid[key])
+            step = fraction * (min(np.diff(values)) if len(values) > 1 else abs(values[0]) or 1.0)
+            for candidate in (best[key] - step, best[key] + step):
+                trial = {**best, key: _clamp(name, key, candidate)}
+                if score(trial) > score(best):
+                    best = trial
+    return {"params": {k: float(v) for k, v in best.items()}, "objective": score(best),
+            "objective_0V": reference_objective("mr-0V", episodes, seed)}  # fmt: skip
+
+
+def reference_objective(name: str, episodes: int, seed: int) -> float:
+    """The objective of an untuned baseline (mr-0V, mr-2V, passive) on the tuning roads."""
+    c = make_controller(name, tuned=False)
+    return float(np.mean(episode_returns(c, env_config_for(c), episodes, seed)))
+
+
+def tune_all(episodes: int = 64, seed: int = 7, names: list[str] | None = None) -> dict[str, dict[str, Any]]:
+    return {name: tune_controller(name, episodes, seed) for name in (names or list(GRIDS))}
+
+
+def write_baselines(results: Mapping[str, Mapping[str, Any]], path: Path, episodes: int, seed: int) -> Path:
+    """configs/baselines.yml: the tuned values, the objective they reached, and the command."""
+    header = (
+        "# Tuned baseline parameters, written by:\n"
+        f"#   mr-suspension tune-baselines --episodes {episodes} --seed {seed} --out {path.as_posix()}\n"
+        "# Objective: mean episode return of MRQuarterCar-v0's default reward on training-sampler roads\n"
+        f"# ({episodes} episodes, seed {seed}; never the evaluation suite). objective_0V: constant 0 V on the\n"
+        "# same roads. Edit by re-running the command, not by hand.\n"
+    )
+    references = {name: reference_objective(name, episodes, seed) for name in ("passive", "mr-0V", "mr-2V")}
+    body = {"tuning": {"episodes": episodes, "seed": seed, "objective": "mean episode return, default reward",
+                       "reference_objectives": references},
+            "controllers": {k: dict(v) for k, v in results.items()}}  # fmt: skip
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(header + yaml.safe_dump(body, sort_keys=False, width=100))
+    tmp.replace(path)  # atomic: a reader never sees half a file
+    return path

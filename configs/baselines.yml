@@ -1,0 +1,67 @@
+# Tuned baseline parameters, written by:
+#   mr-suspension tune-baselines --episodes 64 --seed 7 --out configs/baselines.yml
+# Objective: mean episode return of MRQuarterCar-v0's default reward on training-sampler roads
+# (64 episodes, seed 7; never the evaluation suite). objective_0V: constant 0 V on the
+# same roads. Edit by re-running the command, not by hand.
+tuning:
+  episodes: 64
+  seed: 7
+  objective: mean episode return, default reward
+  reference_objectives:
+    passive: -8590.931013110563
+    mr-0V: -9985.134764634151
+    mr-2V: -17834.531965181555
+controllers:
+  constant:
+    params:
+      voltage: 0.3125
+    objective: -8428.050265800777
+    objective_0V: -9985.134764634151
+  skyhook:
+    params:
+      v_on: 0.4375
+      v_off: 0.0
+    objective: -7777.795765441841
+    objective_0V: -9985.134764634151
+  skyhook_continuous:
+    params:
+      gain: 0.925
+      v_off: 0.0
+    objective: -7996.350542256976
+    objective_0V: -9985.134764634151
+  groundhook:
+    params:
+      v_on: 0.25
+      v_off: 0.325
+    objective: -8400.502214002521
+    objective_0V: -9985.134764634151
+  hybrid:
+    params:
+      alpha: 1.0
+      gain: 2.375
+    objective: -7483.25067212737
+    objective_0V: -9985.134764634151
+  add:
+    params:
+      v_on: 0.4375
+      v_off: 0.3
+    objective: -8419.950412413933
+    objective_0V: -9985.134764634151
+  sh_add:
+    params:
+      alpha: 25.9181
+      v_on: 0.5625
+      v_off: 0.05
+    objective: -7795.710296613269
+    objective_0V: -9985.134764634151
+  clipped_optimal:
+    params:
+      v_on: 0.4375
+      rho: 0.1
+    objective: -7810.260486463676
+    objective_0V: -9985.134764634151
+  inverse_model:
+    params:
+      c_sky: 3875.0
+    objective: -7894.350075754066
+    objective_0V: -9985.134764634151
