@@ -73,13 +73,20 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     outputs = [Path(p) for p in (args.out, args.plot) if p]
     refuse_overwrite(outputs, args.force)
     road = road_from_args(args, args.duration)
-    car = QuarterCar(damper=args.damper)
-    result = simulate(road, car, args.voltage, args.duration, args.dt)
+    if args.damper_model:
+        from .dampers import make_damper
+        from .dampers.car import simulate_with_damper
+
+        result = simulate_with_damper(road, make_damper(args.damper_model), voltage=args.voltage,
+                                      duration=args.duration, dt=args.dt)  # fmt: skip
+    else:
+        result = simulate(road, QuarterCar(damper=args.damper), args.voltage, args.duration, args.dt)
     if args.out:
         result.to_csv(args.out)
     if args.plot:
-        volts = f", {args.voltage:g} V" if args.damper == "mr" else ""
-        plots.plot_result(result, Path(args.plot), f"{args.road} road, {args.damper} damper{volts}")
+        damper = args.damper_model or args.damper
+        volts = f", {args.voltage:g} V" if damper in ("mr", "modified_bouc_wen_voltage") else ""
+        plots.plot_result(result, Path(args.plot), f"{args.road} road, {damper} damper{volts}")
     if not outputs:
         peaks = (abs(result.a_body).max(), abs(result.sws).max(), abs(result.dtl).max())
         print(f"peak |a_B| = {peaks[0]:.4g} m/s², peak |SWS| = {peaks[1]:.4g} m, peak |DTL| = {peaks[2]:.4g} N")
@@ -153,6 +160,39 @@ def cmd_tune_baselines(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_loops(args: argparse.Namespace) -> int:
+    from .dampers import make_damper
+    from .dampers.loops import plot_loop, sine_loop
+
+    outputs = [Path(p) for p in (args.out, args.csv) if p]
+    refuse_overwrite(outputs, args.force)
+    model = make_damper(args.model)
+    loop = sine_loop(model, args.amplitude, args.frequency, args.voltage, args.cycles)
+    volts = f", {args.voltage:g} V" if model.voltage_dependent else ""
+    title = f"{args.model}: x = {1e3 * args.amplitude:g} mm · sin(2π·{args.frequency:g} Hz·t){volts}, last cycle"
+    plot_loop({args.model: loop}, args.out, title)
+    if args.csv:
+        s = loop.last
+        np.savetxt(args.csv, np.column_stack([loop.t[s], loop.x[s], loop.v[s], loop.force[s]]), delimiter=",",
+                   header="t,x,v,force", comments="", fmt="%.9g")  # fmt: skip
+    print(f"energy per cycle {loop.energy_per_cycle():.4g} J, peak force {loop.peak_force():.4g} N")
+    for p in outputs:
+        print(f"wrote {p}")
+    return 0
+
+
+def cmd_compare_models(args: argparse.Namespace) -> int:
+    from .dampers.compare import compare_models
+
+    out = Path(args.out)
+    refuse_overwrite([out / "model_comparison.md"], args.force)
+    files = compare_models(out, args.amplitude, args.frequency)
+    print(Path(files["table_md"]).read_text(), end="")
+    for f in files.values():
+        print(f"wrote {f}")
+    return 0
+
+
 def cmd_paper(args: argparse.Namespace) -> int:
     from . import paper
 
@@ -166,12 +206,15 @@ def cmd_paper(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .dampers import MODELS
+
     parser = argparse.ArgumentParser(prog="mr-suspension", description="Quarter car with an MR damper.")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("simulate", help="simulate the quarter car on one road")
     _add_road_arguments(p, "--road")
     p.add_argument("--damper", choices=DAMPER_NAMES, default="mr")
+    p.add_argument("--damper-model", choices=list(MODELS), help="any section-2 model instead (solve_ivp path, slower)")
     p.add_argument("--voltage", type=float, default=0.0, help="constant MR command, V (default 0)")
     p.add_argument("--duration", type=float, default=5.0, help="s (default 5)")
     p.add_argument("--dt", type=float, default=0.001, help="output sampling interval, s (default 0.001)")
@@ -201,6 +244,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--csv", help="CSV file of the gains")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.set_defaults(func=cmd_response)
+
+    p = sub.add_parser("loops", help="force–displacement and force–velocity loops of one damper model")
+    p.add_argument("--model", required=True, choices=list(MODELS), help="damper model")
+    p.add_argument("--amplitude", type=float, default=0.02, help="displacement amplitude, m (default 0.02)")
+    p.add_argument("--frequency", type=float, default=1.0, help="Hz (default 1)")
+    p.add_argument("--voltage", type=float, default=0.0, help="for the voltage-dependent model, V (default 0)")
+    p.add_argument("--cycles", type=int, default=3, help="cycles from rest; the last is drawn (default 3)")
+    p.add_argument("--out", required=True, help="PNG file")
+    p.add_argument("--csv", help="CSV of the last cycle (t, x, v, force)")
+    p.add_argument("--force", action="store_true", help="overwrite existing output files")
+    p.set_defaults(func=cmd_loops)
+
+    p = sub.add_parser("compare-models", help="all damper models on one excitation: loops and a table")
+    p.add_argument("--out", default="out/models", help="output folder (default out/models)")
+    p.add_argument("--amplitude", type=float, default=0.02, help="m (default 0.02)")
+    p.add_argument("--frequency", type=float, default=1.0, help="Hz (default 1)")
+    p.add_argument("--force", action="store_true", help="overwrite an earlier comparison in --out")
+    p.set_defaults(func=cmd_compare_models)
 
     p = sub.add_parser("tune-baselines", help="tune the classic controllers on training roads")
     p.add_argument("--episodes", type=int, default=64, help="training-road episodes per candidate (default 64)")
