@@ -1,7 +1,8 @@
-"""Entry point for training agents on MRQuarterCar-v0 (the training and evaluation issues fill it)."""
+"""Train PPO or SAC on MRQuarterCar-v0: `python train.py --algo ppo|sac [options]` (see --help)."""
 
 import sys
 
+from agents.train_cli import main
+
 if __name__ == "__main__":
-    print("train.py: not implemented yet; the Gymnasium environment and agents come first", file=sys.stderr)
-    sys.exit(2)
+    sys.exit(main())

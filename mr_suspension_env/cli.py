@@ -263,6 +263,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="overwrite an earlier comparison in --out")
     p.set_defaults(func=cmd_compare_models)
 
+    from agents.train_cli import add_arguments as add_train_arguments
+    from agents.train_cli import run as run_train
+
+    p = sub.add_parser("train", help="train PPO or SAC (same as train.py)")
+    add_train_arguments(p)
+    p.set_defaults(func=run_train)
+
     p = sub.add_parser("tune-baselines", help="tune the classic controllers on training roads")
     p.add_argument("--episodes", type=int, default=64, help="training-road episodes per candidate (default 64)")
     p.add_argument("--seed", type=int, default=7, help="seed of the tuning roads (default 7)")

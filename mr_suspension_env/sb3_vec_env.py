@@ -18,17 +18,25 @@ from .vector_env import MRQuarterCarVectorEnv
 
 
 class SB3VecEnv(VecEnv):
-    def __init__(self, venv: MRQuarterCarVectorEnv) -> None:
+    """``reset_seed``: reseed every reset with it (car i gets reset_seed + i): a fixed episode set, as a
+    validation env needs; otherwise seeds come from ``seed()`` once, as in SB3."""
+
+    def __init__(self, venv: MRQuarterCarVectorEnv, reset_seed: int | None = None) -> None:
         self.venv = venv
+        self.reset_seed = reset_seed
         super().__init__(venv.num_envs, venv.single_observation_space, venv.single_action_space)
         self._actions: np.ndarray | None = None
 
     @classmethod
-    def make(cls, num_envs: int, config: dict[str, Any] | None = None, max_episode_steps: int = 1000) -> SB3VecEnv:
-        return cls(MRQuarterCarVectorEnv(num_envs, config=config, max_episode_steps=max_episode_steps))
+    def make(cls, num_envs: int, config: dict[str, Any] | None = None, max_episode_steps: int = 1000,
+             reset_seed: int | None = None) -> SB3VecEnv:  # fmt: skip
+        return cls(MRQuarterCarVectorEnv(num_envs, config=config, max_episode_steps=max_episode_steps), reset_seed)
 
     def reset(self) -> np.ndarray:
-        seeds = None if all(s is None for s in self._seeds) else [s for s in self._seeds]
+        if self.reset_seed is not None:
+            seeds = [self.reset_seed + i for i in range(self.num_envs)]
+        else:
+            seeds = None if all(s is None for s in self._seeds) else list(self._seeds)
         options = self._options[0] if self._options and self._options[0] else None
         obs, _ = self.venv.reset(seed=seeds, options=options)
         self._reset_seeds()

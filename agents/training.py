@@ -1,0 +1,255 @@
+"""PPO and SAC on MRQuarterCar-v0 with Stable-Baselines3: configs, run folders, checkpoints, resume.
+
+Hyperparameter files follow rl-baselines3-zoo: a YAML mapping keyed by env id (with an optional
+``default`` block underneath it), holding ``n_timesteps``, ``policy``, ``policy_kwargs``, the
+algorithm's keyword arguments (schedules as ``lin_<value>``), and this project's keys ``n_envs``,
+``normalize``, ``env_config`` (the env settings), ``eval_freq``, ``eval_episodes``, ``checkpoint_freq``.
+"""
+
+from __future__ import annotations
+
+import copy
+import inspect
+import json
+import os
+import platform
+import shutil
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+ENV_ID = "MRQuarterCar-v0"
+ALGOS = ("ppo", "sac")
+PROJECT_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "env_config", "eval_freq", "eval_episodes",
+                "checkpoint_freq"}  # fmt: skip
+# Validation roads: training-sampler roads drawn with this seed. The evaluation suite uses independent
+# per-seed ISO 8608 profiles (a different generator), and tuning uses seed 7: the sets are disjoint.
+VALIDATION_SEED = 424242
+CHECKPOINT = "checkpoint.zip"
+CHECKPOINT_BUFFER = "checkpoint_replay_buffer.pkl"
+CHECKPOINT_NORMALIZE = "checkpoint_vecnormalize.pkl"
+
+
+class ConfigError(ValueError):
+    """A bad hyperparameter file: the message names the file and the key."""
+
+
+def _algo_class(algo: str):
+    from stable_baselines3 import PPO, SAC
+
+    if algo not in ALGOS:
+        raise ConfigError(f"unknown algorithm {algo!r}; choose one of {', '.join(ALGOS)}")
+    return {"ppo": PPO, "sac": SAC}[algo]
+
+
+def default_config_path(algo: str) -> Path:
+    return Path(__file__).resolve().parent.parent / "configs" / f"{algo}.yml"
+
+
+def load_hyperparameters(algo: str, path: str | Path | None = None) -> dict[str, Any]:
+    """The resolved hyperparameters for ``algo`` from a zoo-style YAML file, validated."""
+    cls = _algo_class(algo)
+    path = Path(path) if path else default_config_path(algo)
+    if not path.exists():
+        raise ConfigError(f"config file {path} does not exist")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path} is not valid YAML: {exc}") from None
+    if not isinstance(data, dict) or ENV_ID not in data:
+        raise ConfigError(f"{path} must be a mapping keyed by the env id {ENV_ID!r}")
+    unknown_ids = set(data) - {ENV_ID, "default"}
+    if unknown_ids:
+        raise ConfigError(f"{path}: unknown top-level key(s) {sorted(unknown_ids)}; expected {ENV_ID!r} and 'default'")
+    hp = {**(data.get("default") or {}), **(data[ENV_ID] or {})}
+    allowed = set(inspect.signature(cls.__init__).parameters) - {"self", "env", "verbose", "seed", "device",
+                                                                  "tensorboard_log", "_init_setup_model"}  # fmt: skip
+    for key in hp:
+        if key not in allowed | PROJECT_KEYS:
+            raise ConfigError(
+                f"{path}: unknown key {key!r} for {algo}; known: {', '.join(sorted(allowed | PROJECT_KEYS))}"
+            )
+    for key in ("n_timesteps", "n_envs"):
+        if key in hp and not (isinstance(hp[key], (int, float)) and hp[key] >= 1 and float(hp[key]).is_integer()):
+            raise ConfigError(f"{path}: {key} must be a positive integer, got {hp[key]!r}")
+    if "n_timesteps" not in hp:
+        raise ConfigError(f"{path}: n_timesteps is required")
+    if "env_config" in hp:
+        from mr_suspension_env.config import default_config, merge_config
+
+        try:
+            merge_config(default_config(), hp["env_config"])
+        except ValueError as exc:
+            raise ConfigError(f"{path}: env_config: {exc}") from None
+    return hp
+
+
+def _schedule(value: Any) -> Any:
+    """``lin_3e-4`` → a linear schedule from 3e-4 to 0 (the zoo convention)."""
+    if isinstance(value, str) and value.startswith("lin_"):
+        start = float(value[4:])
+        return lambda progress_remaining: progress_remaining * start
+    return value
+
+
+def _package_versions() -> dict[str, str]:
+    import gymnasium
+    import stable_baselines3
+    import torch
+
+    import mr_suspension_env
+
+    return {"python": platform.python_version(), "numpy": np.__version__, "torch": torch.__version__,
+            "gymnasium": gymnasium.__version__, "stable_baselines3": stable_baselines3.__version__,
+            "mr_suspension_env": mr_suspension_env.__version__}  # fmt: skip
+
+
+def _make_vec(n: int, env_config: Mapping[str, Any], fixed_seed: int | None = None):
+    from mr_suspension_env.sb3_vec_env import SB3VecEnv
+    from mr_suspension_env.vector_env import MRQuarterCarVectorEnv
+
+    return SB3VecEnv(MRQuarterCarVectorEnv(n, config=dict(env_config), max_episode_steps=1000), reset_seed=fixed_seed)
+
+
+def _atomic_save(save, path: Path) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    save(tmp)
+    # SB3 appends its own suffix (.zip, .pkl) to a path that lacks it
+    produced = tmp if tmp.exists() else next(tmp.parent.glob(tmp.name + ".*"))
+    os.replace(produced, path)
+
+
+def make_checkpoint_callback(run_dir: Path, every: int):
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+
+    class AtomicCheckpoint(BaseCallback):
+        """Every ``every`` steps: model (and SAC's replay buffer, VecNormalize statistics), each
+        written to a temporary file and renamed, so a kill never leaves a half-written checkpoint."""
+
+        def __init__(self) -> None:
+            super().__init__()
+            self._last = 0
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps - self._last >= every:
+                self._last = self.num_timesteps
+                save_checkpoint(self.model, run_dir)
+            return True
+
+    def save_checkpoint(model, folder: Path) -> None:
+        if isinstance(model, OffPolicyAlgorithm):
+            _atomic_save(model.save_replay_buffer, folder / CHECKPOINT_BUFFER)
+        normalize = model.get_vec_normalize_env()
+        if normalize is not None:
+            _atomic_save(normalize.save, folder / CHECKPOINT_NORMALIZE)
+        _atomic_save(model.save, folder / CHECKPOINT)  # last: its presence means the set is complete
+
+    return AtomicCheckpoint(), save_checkpoint
+
+
+def train(
+    algo: str,
+    config_path: str | Path | None = None,
+    timesteps: int | None = None,
+    seed: int = 0,
+    n_envs: int | None = None,
+    run_dir: str | Path | None = None,
+    resume: str | Path | None = None,
+    force: bool = False,
+    progress_bar: bool = True,
+    verbose: int = 0,
+) -> dict[str, Any]:
+    """Train (or resume) one agent; returns the run summary also written to ``run_info.json``."""
+    import torch
+    from stable_baselines3.common.callbacks import CallbackList, EvalCallback
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    cls = _algo_class(algo)
+    torch.set_num_threads(1)  # 2 cores: one for torch, one for the env's physics kernel
+    if resume is not None:
+        run = Path(resume)
+        info = json.loads((run / "run_info.json").read_text()) if (run / "run_info.json").exists() else None
+        if info is None or not (run / CHECKPOINT).exists():
+            raise FileNotFoundError(f"--resume {run}: no checkpoint there (need run_info.json and {CHECKPOINT})")
+        if info["algo"] != algo:
+            raise ConfigError(f"--resume {run} holds a {info['algo']} run, not {algo}")
+        hp = info["hyperparameters"]
+        seed = info["seed"]
+        if timesteps is not None:  # resume towards a new total
+            hp["n_timesteps"] = int(timesteps)
+    else:
+        hp = load_hyperparameters(algo, config_path)
+        if timesteps is not None:
+            hp["n_timesteps"] = int(timesteps)
+        if n_envs is not None:
+            hp["n_envs"] = int(n_envs)
+        run = Path(run_dir) if run_dir else Path("runs") / f"{algo}_seed{seed}"
+        if run.exists() and any(run.iterdir()):
+            if not force:
+                raise FileExistsError(f"run folder {run} exists and is not empty; pass --force to replace it")
+            shutil.rmtree(run)
+        run.mkdir(parents=True, exist_ok=True)
+    hp = copy.deepcopy(hp)
+    n_steps_total = int(hp["n_timesteps"])
+    n = int(hp.get("n_envs", 1))
+    env_config = hp.get("env_config", {})
+    normalize = bool(hp.get("normalize", False))
+    eval_freq = int(hp.get("eval_freq", 10000))
+    eval_episodes = int(hp.get("eval_episodes", 16))
+    checkpoint_freq = int(hp.get("checkpoint_freq", 20000))
+
+    train_env = VecMonitor(_make_vec(n, env_config), filename=str(run / "monitor.csv"))
+    eval_env = VecMonitor(_make_vec(eval_episodes, env_config, fixed_seed=VALIDATION_SEED))  # wrapped as train_env
+    if normalize:
+        if resume is not None and (run / CHECKPOINT_NORMALIZE).exists():
+            train_env = VecNormalize.load(str(run / CHECKPOINT_NORMALIZE), train_env)
+        else:
+            train_env = VecNormalize(train_env, gamma=hp.get("gamma", 0.99))
+        eval_env = VecNormalize(eval_env, training=False, norm_reward=False)
+    train_env.seed(seed)
+
+    kwargs = {k: _schedule(v) for k, v in hp.items() if k not in PROJECT_KEYS}
+    if resume is not None:
+        model = cls.load(str(run / CHECKPOINT), env=train_env, device="cpu")
+        if (run / CHECKPOINT_BUFFER).exists() and hasattr(model, "load_replay_buffer"):
+            model.load_replay_buffer(str(run / CHECKPOINT_BUFFER))
+    else:
+        model = cls(hp.get("policy", "MlpPolicy"), train_env, seed=seed, device="cpu", verbose=verbose,
+                    tensorboard_log=str(run / "tensorboard"), **kwargs)  # fmt: skip
+        resolved = {"algo": algo, "seed": seed, "hyperparameters": hp, "config_file": str(config_path or
+                    default_config_path(algo)), "packages": _package_versions(),
+                    "validation": {"seed": VALIDATION_SEED, "episodes": eval_episodes}}  # fmt: skip
+        (run / "config.yml").write_text(yaml.safe_dump({ENV_ID: hp}, sort_keys=False))
+        (run / "run_info.json").write_text(json.dumps(resolved, indent=2))
+
+    checkpoint_cb, save_checkpoint = make_checkpoint_callback(run, checkpoint_freq)
+    eval_cb = EvalCallback(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(1, eval_freq // n),
+                           best_model_save_path=str(run), log_path=str(run / "evaluations"), deterministic=True,
+                           verbose=0)  # fmt: skip
+    remaining = n_steps_total - model.num_timesteps
+    start = time.perf_counter()
+    interrupted = False
+    try:
+        if remaining > 0:
+            model.learn(remaining, callback=CallbackList([checkpoint_cb, eval_cb]), progress_bar=progress_bar,
+                        reset_num_timesteps=resume is None, tb_log_name=algo)  # fmt: skip
+    except KeyboardInterrupt:
+        interrupted = True
+    save_checkpoint(model, run)
+    if not interrupted:
+        _atomic_save(model.save, run / "final_model.zip")
+        if normalize:
+            _atomic_save(model.get_vec_normalize_env().save, run / "vecnormalize.pkl")
+    elapsed = time.perf_counter() - start
+    summary = json.loads((run / "run_info.json").read_text())
+    summary.update({"num_timesteps": int(model.num_timesteps), "wall_seconds": elapsed, "interrupted": interrupted,
+                    "best_validation_return": float(eval_cb.best_mean_reward) if eval_cb.best_mean_reward > -np.inf
+                    else None})  # fmt: skip
+    (run / "run_info.json").write_text(json.dumps(summary, indent=2))
+    summary["run_dir"] = str(run)
+    return summary
