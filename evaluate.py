@@ -1,7 +1,8 @@
-"""Entry point for evaluateing agents on MRQuarterCar-v0 (the training and evaluation issues fill it)."""
+"""Benchmark baselines and trained agents on MRQuarterCar-v0: `python evaluate.py --out DIR [options]`."""
 
 import sys
 
+from agents.evaluate_cli import main
+
 if __name__ == "__main__":
-    print("evaluate.py: not implemented yet; the Gymnasium environment and agents come first", file=sys.stderr)
-    sys.exit(2)
+    sys.exit(main())

@@ -270,6 +270,13 @@ def build_parser() -> argparse.ArgumentParser:
     add_train_arguments(p)
     p.set_defaults(func=run_train)
 
+    from agents.evaluate_cli import add_arguments as add_evaluate_arguments
+    from agents.evaluate_cli import run as run_evaluate
+
+    p = sub.add_parser("evaluate", help="benchmark baselines and trained agents (same as evaluate.py)")
+    add_evaluate_arguments(p)
+    p.set_defaults(func=run_evaluate)
+
     p = sub.add_parser("tune-baselines", help="tune the classic controllers on training roads")
     p.add_argument("--episodes", type=int, default=64, help="training-road episodes per candidate (default 64)")
     p.add_argument("--seed", type=int, default=7, help="seed of the tuning roads (default 7)")

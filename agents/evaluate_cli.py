@@ -1,0 +1,39 @@
+"""Command line of ``evaluate.py`` and ``mr-suspension evaluate``."""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from collections.abc import Sequence
+
+from .evaluation import DEFAULT_SUITE, EvaluationError, evaluate
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--policies", nargs="*", help="baseline names and/or run folders (default: all baselines and "
+                   "the newest run of each algorithm under runs/)")  # fmt: skip
+    p.add_argument("--suite", default=str(DEFAULT_SUITE), help="suite YAML (default configs/eval.yml)")
+    p.add_argument("--scenarios", nargs="*", help="subset of the suite's scenarios")
+    p.add_argument("--seeds", type=int, help="use the first N evaluation seeds of the suite")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--force", action="store_true", help="replace an existing output folder")
+    p.add_argument("--no-progress", action="store_true")
+
+
+def run(args: argparse.Namespace) -> int:
+    command = "evaluate.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    try:
+        out = evaluate(args.policies, args.suite, args.seeds, args.out, args.scenarios, args.force, command,
+                       progress=not args.no_progress)  # fmt: skip
+    except (EvaluationError, FileExistsError) as exc:
+        print(f"evaluate: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {out}/report.md, metrics.csv, metrics.json and plots")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="evaluate.py", description="Benchmark policies on MRQuarterCar-v0.")
+    add_arguments(p)
+    return run(p.parse_args(argv))

@@ -1,0 +1,103 @@
+import csv
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def evaluate_cli(*args):
+    return subprocess.run([sys.executable, str(ROOT / "evaluate.py"), "--no-progress", *args], capture_output=True,
+                          text=True, timeout=600, cwd=ROOT)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("eval") / "out"
+    res = evaluate_cli("--policies", "passive", "skyhook", "--scenarios", "iso-C-20", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    return out
+
+
+def test_writes_every_file_with_the_right_columns(small_run):
+    from mr_suspension_env import metrics
+
+    for name in ("metrics.csv", "metrics.json", "report.md", "tradeoff.png", "bar_acc_aw.png", "force_velocity.png"):
+        assert (small_run / name).exists(), name
+    rows = list(csv.DictReader((small_run / "metrics.csv").open()))
+    assert len(rows) == 2 * 3  # policies × seeds
+    fs, load = 100.0, 2707.0
+    expected = set(metrics.episode_metrics(np.ones(10), np.ones(10), np.ones(10), np.ones(10), np.ones(10),
+                                           np.ones(10), fs, load))  # fmt: skip
+    assert list(rows[0])[:4] == ["policy", "scenario", "seed", "return"] and expected <= set(rows[0])
+    data = json.loads((small_run / "metrics.json").read_text())
+    assert len(data["rows"]) == 6 and len(data["constant_voltage_curve"]) == 9
+
+
+def test_report_numbers_equal_the_csv(small_run):
+    rows = list(csv.DictReader((small_run / "metrics.csv").open()))
+    report = (small_run / "report.md").read_text()
+    for policy in ("passive", "skyhook"):
+        line = next(ln for ln in report.splitlines() if ln.startswith(f"| {policy} |"))
+        mean_return = float(re.sub(r"[*]", "", line.split("|")[2]).split("±")[0])
+        csv_mean = np.mean([float(r["return"]) for r in rows if r["policy"] == policy])
+        assert mean_return == pytest.approx(csv_mean, rel=1e-3)
+        aw = float(re.sub(r"[*]", "", line.split("|")[3]).split("±")[0])
+        assert aw == pytest.approx(np.mean([float(r["acc_aw"]) for r in rows if r["policy"] == policy]), rel=1e-3)
+
+
+def test_unknown_policy_or_scenario_is_named_and_leaves_nothing(tmp_path):
+    out = tmp_path / "o"
+    res = evaluate_cli("--policies", "passive", "lqg", "--out", str(out))
+    assert res.returncode == 2 and "'lqg'" in res.stderr and not out.exists()
+    res = evaluate_cli("--policies", "passive", "--scenarios", "moon", "--out", str(out))
+    assert res.returncode == 2 and "'moon'" in res.stderr and not out.exists()
+
+
+def _fake_run(folder: Path, preview: int = 0, corrupt: bool = False) -> Path:
+    from stable_baselines3 import PPO
+
+    from mr_suspension_env.sb3_vec_env import SB3VecEnv
+
+    folder.mkdir(parents=True)
+    (folder / "run_info.json").write_text(json.dumps({"algo": "ppo", "hyperparameters": {"normalize": False}}))
+    if corrupt:
+        (folder / "best_model.zip").write_bytes(b"not a zip at all")
+    else:
+        env = SB3VecEnv.make(1, config={"observation": {"preview_steps": preview}})
+        PPO("MlpPolicy", env, n_steps=16, batch_size=16).save(folder / "best_model.zip")
+    return folder
+
+
+def test_bad_model_files_are_named(tmp_path):
+    corrupt = _fake_run(tmp_path / "corrupt", corrupt=True)
+    res = evaluate_cli("--policies", "passive", str(corrupt), "--scenarios", "paper-step", "--out", str(tmp_path / "o"))
+    assert res.returncode == 2 and "cannot load the model" in res.stderr and not (tmp_path / "o").exists()
+    other = _fake_run(tmp_path / "other", preview=3)
+    res = evaluate_cli("--policies", str(other), "--scenarios", "paper-step", "--out", str(tmp_path / "o"))
+    assert res.returncode == 2 and "(9,)" in res.stderr and "(6,)" in res.stderr
+    res = evaluate_cli("--policies", str(tmp_path / "missing"), "--out", str(tmp_path / "o"))
+    assert res.returncode == 2 and "missing" in res.stderr
+
+
+def test_a_trained_model_is_evaluated_like_a_baseline(tmp_path):
+    run = _fake_run(tmp_path / "ok")
+    out = tmp_path / "o"
+    res = evaluate_cli(
+        "--policies", "passive", str(run), "--scenarios", "paper-step", "--seeds", "1", "--out", str(out)
+    )
+    assert res.returncode == 0, res.stderr
+    assert {r["policy"] for r in csv.DictReader((out / "metrics.csv").open())} == {"passive", "ppo:ok"}
+
+
+def test_existing_output_is_not_replaced_without_force(tmp_path):
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "report.md").write_text("precious")
+    res = evaluate_cli("--policies", "passive", "--scenarios", "paper-step", "--out", str(out))
+    assert res.returncode == 2 and "--force" in res.stderr and (out / "report.md").read_text() == "precious"
