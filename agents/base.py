@@ -67,3 +67,18 @@ class Controller:
 def heaviside(x: np.ndarray) -> np.ndarray:
     """1 where x > 0, else 0 (the switching function of the on-off laws)."""
     return (x > 0).astype(np.float64)
+
+
+def load_yaml(path, error: type[Exception] = ValueError):
+    """Parse a YAML file; a missing or malformed file raises ``error`` naming it."""
+    from pathlib import Path
+
+    import yaml
+
+    path = Path(path)
+    if not path.exists():
+        raise error(f"{path} does not exist")
+    try:
+        return yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise error(f"{path} is not valid YAML: {exc}") from None

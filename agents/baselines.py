@@ -45,7 +45,23 @@ class ConstantVoltage(Controller):
         return np.full(obs.shape[0], self.values["voltage"])
 
 
-class Skyhook(Controller):
+class OnOffLaw(Controller):
+    """An on-off law: v = v_on where :meth:`switch` is 1, else v_off."""
+
+    params = ("v_on", "v_off")
+
+    @classmethod
+    def defaults(cls):
+        return {"v_on": 2.0, "v_off": 0.0}
+
+    def switch(self, obs) -> np.ndarray:
+        raise NotImplementedError
+
+    def voltage(self, obs):
+        return self.values["v_off"] + (self.values["v_on"] - self.values["v_off"]) * self.switch(obs)
+
+
+class Skyhook(OnOffLaw):
     """On-off skyhook (Karnopp, Crosby & Harwood 1974): v = v_on if ẋ_B·v_rel > 0 else v_off.
 
     Emulates a damper to the sky: damp when the damper force can oppose the body velocity.
@@ -54,15 +70,9 @@ class Skyhook(Controller):
 
     name = "skyhook"
     uses = ("v_body", "sws_rate")
-    params = ("v_on", "v_off")
 
-    @classmethod
-    def defaults(cls):
-        return {"v_on": 2.0, "v_off": 0.0}
-
-    def voltage(self, obs):
-        on = heaviside(self._get(obs, "v_body") * self._get(obs, "sws_rate"))
-        return self.values["v_off"] + (self.values["v_on"] - self.values["v_off"]) * on
+    def switch(self, obs):
+        return heaviside(self._get(obs, "v_body") * self._get(obs, "sws_rate"))
 
 
 class ContinuousSkyhook(Controller):
@@ -85,23 +95,16 @@ class ContinuousSkyhook(Controller):
         return np.where(on, np.minimum(self.values["gain"] * ratio, self.v_max), self.values["v_off"])
 
 
-class Groundhook(Controller):
+class Groundhook(OnOffLaw):
     """On-off groundhook (Valášek et al. 1997): v = v_on if −ẋ_W·v_rel > 0 else v_off: a damper from
     the wheel to the ground, for road holding. ẋ_W = v_body − sws_rate."""
 
     name = "groundhook"
     uses = ("v_body", "sws_rate")
-    params = ("v_on", "v_off")
 
-    @classmethod
-    def defaults(cls):
-        return {"v_on": 2.0, "v_off": 0.0}
-
-    def voltage(self, obs):
+    def switch(self, obs):
         vr = self._get(obs, "sws_rate")
-        vw = self._get(obs, "v_body") - vr
-        on = heaviside(-vw * vr)
-        return self.values["v_off"] + (self.values["v_on"] - self.values["v_off"]) * on
+        return heaviside(-(self._get(obs, "v_body") - vr) * vr)
 
 
 class HybridSkyGround(Controller):
@@ -126,24 +129,18 @@ class HybridSkyGround(Controller):
         return self.values["gain"] * (a * sky + (1.0 - a) * gnd)
 
 
-class AccelerationDriven(Controller):
+class AccelerationDriven(OnOffLaw):
     """Acceleration-driven damper, ADD (Savaresi et al. 2005): v = v_on if ẍ_B·v_rel > 0 else v_off;
     optimal for comfort in the sense of minimising body acceleration. Uses a_body and sws_rate."""
 
     name = "add"
     uses = ("a_body", "sws_rate")
-    params = ("v_on", "v_off")
 
-    @classmethod
-    def defaults(cls):
-        return {"v_on": 2.0, "v_off": 0.0}
-
-    def voltage(self, obs):
-        on = heaviside(self._get(obs, "a_body") * self._get(obs, "sws_rate"))
-        return self.values["v_off"] + (self.values["v_on"] - self.values["v_off"]) * on
+    def switch(self, obs):
+        return heaviside(self._get(obs, "a_body") * self._get(obs, "sws_rate"))
 
 
-class MixedSkyhookADD(Controller):
+class MixedSkyhookADD(OnOffLaw):
     """Mixed SH–ADD (Savaresi & Spelta 2007): where ẍ_B² − α²·ẋ_B² ≤ 0 (low frequency) use skyhook's
     switching, else ADD's; α (rad/s) is the crossover frequency. Uses a_body, v_body, sws_rate."""
 
@@ -155,11 +152,10 @@ class MixedSkyhookADD(Controller):
     def defaults(cls):
         return {"alpha": 2 * np.pi * 2.0, "v_on": 2.0, "v_off": 0.0}
 
-    def voltage(self, obs):
+    def switch(self, obs):
         ab, vb, vr = self._get(obs, "a_body"), self._get(obs, "v_body"), self._get(obs, "sws_rate")
         use_sh = ab * ab - (self.values["alpha"] * vb) ** 2 <= 0
-        on = np.where(use_sh, heaviside(vb * vr), heaviside(ab * vr))
-        return self.values["v_off"] + (self.values["v_on"] - self.values["v_off"]) * on
+        return np.where(use_sh, heaviside(vb * vr), heaviside(ab * vr))
 
 
 def quarter_car_lqr(

@@ -18,13 +18,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from mr_suspension_env.config import default_config
 from mr_suspension_env.metrics import episode_metrics
 from mr_suspension_env.params import VehicleParams
 from mr_suspension_env.vector_env import MRQuarterCarVectorEnv
 
+from .base import load_yaml
 from .baselines import baseline_names, env_config_for, make_controller
 
 DEFAULT_SUITE = Path(__file__).resolve().parent.parent / "configs" / "eval.yml"
@@ -58,12 +58,7 @@ class Suite:
 def load_suite(path: str | Path = DEFAULT_SUITE, scenarios: Sequence[str] | None = None,
                seeds: int | None = None) -> Suite:  # fmt: skip
     path = Path(path)
-    if not path.exists():
-        raise EvaluationError(f"suite file {path} does not exist")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise EvaluationError(f"{path} is not valid YAML: {exc}") from None
+    data = load_yaml(path, EvaluationError)
     for key in ("scenarios", "seeds"):
         if not isinstance(data, dict) or key not in data:
             raise EvaluationError(f"{path}: missing key {key!r}")

@@ -22,6 +22,8 @@ from typing import Any
 import numpy as np
 import yaml
 
+from .base import load_yaml
+
 ENV_ID = "MRQuarterCar-v0"
 ALGOS = ("ppo", "sac")
 PROJECT_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "env_config", "eval_freq", "eval_episodes",
@@ -54,12 +56,7 @@ def load_hyperparameters(algo: str, path: str | Path | None = None) -> dict[str,
     """The resolved hyperparameters for ``algo`` from a zoo-style YAML file, validated."""
     cls = _algo_class(algo)
     path = Path(path) if path else default_config_path(algo)
-    if not path.exists():
-        raise ConfigError(f"config file {path} does not exist")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{path} is not valid YAML: {exc}") from None
+    data = load_yaml(path, ConfigError)
     if not isinstance(data, dict) or ENV_ID not in data:
         raise ConfigError(f"{path} must be a mapping keyed by the env id {ENV_ID!r}")
     unknown_ids = set(data) - {ENV_ID, "default"}

@@ -1,23 +1,24 @@
 # PPO on MRQuarterCar-v0 (rl-baselines3-zoo format). `python train.py --algo ppo` uses this file.
-# Budget: about 10 minutes on a 2-core CPU (see README, "Training").
+# Budget: 2M steps, about 3 minutes on this 2-core machine (the env steps 32 cars in one kernel call);
+# validation return plateaus from about 0.5M steps (README, "Training").
 default:
   policy: MlpPolicy
   normalize: true
-  eval_freq: 20000
+  eval_freq: 50000
   eval_episodes: 16
-  checkpoint_freq: 50000
+  checkpoint_freq: 200000
 MRQuarterCar-v0:
-  n_timesteps: 600000
-  n_envs: 16
-  n_steps: 256
-  batch_size: 512
-  n_epochs: 5
+  n_timesteps: 2000000
+  n_envs: 32
+  n_steps: 128
+  batch_size: 1024
+  n_epochs: 10
   gamma: 0.98
   gae_lambda: 0.95
-  learning_rate: lin_3.0e-4
+  learning_rate: lin_1.0e-3
   clip_range: 0.2
   ent_coef: 0.0
   policy_kwargs:
-    net_arch: [64, 64]
-    log_std_init: -1.0
+    net_arch: [128, 128]
+    log_std_init: -0.5
   env_config: {}

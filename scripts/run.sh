@@ -1,6 +1,21 @@
 #!/usr/bin/env bash
-# Set up (if needed) and run the main job: reproduce the paper's section 4 into out/paper.
+# The main job: set up, reproduce the paper's section 4, train PPO and SAC with the default configs,
+# and benchmark them against every baseline. Outputs: out/paper/, runs/, out/benchmark/report.md.
+#   bash scripts/run.sh           full budgets (about 15 minutes on a 2-core machine)
+#   bash scripts/run.sh --quick   small budgets, for a look in a few minutes
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-.venv/bin/mr-suspension paper --out out/paper --force "$@"
+PY=.venv/bin/python
+PPO_STEPS=()
+SAC_STEPS=()
+if [ "${1:-}" = "--quick" ]; then
+  PPO_STEPS=(--timesteps 200000)
+  SAC_STEPS=(--timesteps 20000)
+fi
+.venv/bin/mr-suspension paper --out out/paper --force
+$PY train.py --algo ppo --seed 0 --run-dir runs/ppo_seed0 --force "${PPO_STEPS[@]}"
+$PY train.py --algo sac --seed 0 --run-dir runs/sac_seed0 --force "${SAC_STEPS[@]}"
+$PY evaluate.py --policies passive mr-0V mr-2V constant skyhook skyhook_continuous groundhook hybrid add sh_add \
+  clipped_optimal inverse_model runs/ppo_seed0 runs/sac_seed0 --out out/benchmark --force
+echo "report: out/benchmark/report.md"
