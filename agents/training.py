@@ -27,7 +27,7 @@ from .base import load_yaml
 ENV_ID = "MRQuarterCar-v0"
 ALGOS = ("ppo", "sac")
 PROJECT_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "env_config", "eval_freq", "eval_episodes",
-                "checkpoint_freq"}  # fmt: skip
+                "checkpoint_freq", "action_low"}  # fmt: skip
 # Validation roads: training-sampler roads drawn with this seed. The evaluation suite uses independent
 # per-seed ISO 8608 profiles (a different generator), and tuning uses seed 7: the sets are disjoint.
 VALIDATION_SEED = 424242
@@ -70,6 +70,13 @@ def load_hyperparameters(algo: str, path: str | Path | None = None) -> dict[str,
             raise ConfigError(
                 f"{path}: unknown key {key!r} for {algo}; known: {', '.join(sorted(allowed | PROJECT_KEYS))}"
             )
+    norm = hp.get("normalize", False)
+    if isinstance(norm, dict):
+        bad = set(norm) - {"norm_obs", "norm_reward", "clip_obs", "clip_reward", "epsilon"}
+        if bad:
+            raise ConfigError(f"{path}: normalize has unknown key(s) {sorted(bad)}")
+    elif not isinstance(norm, bool):
+        raise ConfigError(f"{path}: normalize must be true, false or a mapping of VecNormalize options, got {norm!r}")
     for key in ("n_timesteps", "n_envs"):
         if key in hp and not (isinstance(hp[key], (int, float)) and hp[key] >= 1 and float(hp[key]).is_integer()):
             raise ConfigError(f"{path}: {key} must be a positive integer, got {hp[key]!r}")
@@ -105,11 +112,12 @@ def _package_versions() -> dict[str, str]:
             "mr_suspension_env": mr_suspension_env.__version__}  # fmt: skip
 
 
-def _make_vec(n: int, env_config: Mapping[str, Any], fixed_seed: int | None = None):
+def _make_vec(n: int, env_config: Mapping[str, Any], fixed_seed: int | None = None, action_low: float | None = None):
     from mr_suspension_env.sb3_vec_env import SB3VecEnv
     from mr_suspension_env.vector_env import MRQuarterCarVectorEnv
 
-    return SB3VecEnv(MRQuarterCarVectorEnv(n, config=dict(env_config), max_episode_steps=1000), reset_seed=fixed_seed)
+    venv = MRQuarterCarVectorEnv(n, config=dict(env_config), max_episode_steps=1000)
+    return SB3VecEnv(venv, reset_seed=fixed_seed, action_low=action_low)
 
 
 def _atomic_save(save, path: Path) -> None:
@@ -195,18 +203,25 @@ def train(
     n_steps_total = int(hp["n_timesteps"])
     n = int(hp.get("n_envs", 1))
     env_config = hp.get("env_config", {})
-    normalize = bool(hp.get("normalize", False))
+    normalize_kwargs = hp.get("normalize", False)  # true, false, or VecNormalize keywords (zoo style)
+    if isinstance(normalize_kwargs, Mapping):
+        normalize = True
+        normalize_kwargs = dict(normalize_kwargs)
+    else:
+        normalize = bool(normalize_kwargs)
+        normalize_kwargs = {}
     eval_freq = int(hp.get("eval_freq", 10000))
     eval_episodes = int(hp.get("eval_episodes", 16))
     checkpoint_freq = int(hp.get("checkpoint_freq", 20000))
 
-    train_env = VecMonitor(_make_vec(n, env_config), filename=str(run / "monitor.csv"))
-    eval_env = VecMonitor(_make_vec(eval_episodes, env_config, fixed_seed=VALIDATION_SEED))  # wrapped as train_env
+    action_low = hp.get("action_low")
+    train_env = VecMonitor(_make_vec(n, env_config, action_low=action_low), filename=str(run / "monitor.csv"))
+    eval_env = VecMonitor(_make_vec(eval_episodes, env_config, VALIDATION_SEED, action_low))  # wrapped as train_env
     if normalize:
         if resume is not None and (run / CHECKPOINT_NORMALIZE).exists():
             train_env = VecNormalize.load(str(run / CHECKPOINT_NORMALIZE), train_env)
         else:
-            train_env = VecNormalize(train_env, gamma=hp.get("gamma", 0.99))
+            train_env = VecNormalize(train_env, gamma=hp.get("gamma", 0.99), **normalize_kwargs)
         eval_env = VecNormalize(eval_env, training=False, norm_reward=False)
     train_env.seed(seed)
 

@@ -19,12 +19,25 @@ from .vector_env import MRQuarterCarVectorEnv
 
 class SB3VecEnv(VecEnv):
     """``reset_seed``: reseed every reset with it (car i gets reset_seed + i): a fixed episode set, as a
-    validation env needs; otherwise seeds come from ``seed()`` once, as in SB3."""
+    validation env needs; otherwise seeds come from ``seed()`` once, as in SB3.
 
-    def __init__(self, venv: MRQuarterCarVectorEnv, reset_seed: int | None = None) -> None:
+    ``action_low`` (V, below the damper's v_min) widens the action box the agent sees: the env clips
+    commands below v_min to v_min, so a whole part of the agent's range means "off". A squashed
+    (tanh) policy such as SAC's cannot reach the bound of its box, and "off" is where a good
+    semi-active law spends most of its time."""
+
+    def __init__(self, venv: MRQuarterCarVectorEnv, reset_seed: int | None = None,
+                 action_low: float | None = None) -> None:  # fmt: skip
+        from gymnasium import spaces
+
         self.venv = venv
         self.reset_seed = reset_seed
-        super().__init__(venv.num_envs, venv.single_observation_space, venv.single_action_space)
+        action_space = venv.single_action_space
+        if action_low is not None:
+            if not (np.isfinite(action_low) and action_low < action_space.low[0]):
+                raise ValueError(f"action_low must be finite and below {action_space.low[0]} V, got {action_low!r}")
+            action_space = spaces.Box(np.float32(action_low), action_space.high[0], (1,), np.float32)
+        super().__init__(venv.num_envs, venv.single_observation_space, action_space)
         self._actions: np.ndarray | None = None
 
     @classmethod

@@ -107,3 +107,13 @@ def test_sb3_adapter_runs_ppo_and_reports_terminal_observations():
     model = PPO("MlpPolicy", VecMonitor(env), n_steps=32, batch_size=64, n_epochs=1, seed=0, device="cpu")
     model.learn(256)
     assert model.num_timesteps >= 256
+
+
+def test_sb3_adapter_can_widen_the_action_box_below_zero_volts():
+    env = SB3VecEnv.make(2, action_low=-2.0)
+    assert env.action_space.low[0] == -2.0 and env.action_space.high[0] == 2.0
+    env.reset()
+    env.step(np.array([[-1.5], [1.0]], np.float32))
+    np.testing.assert_array_equal(env.venv._batch._volts[:, 0], [0.0, 1.0])  # below 0 V means off
+    with pytest.raises(ValueError, match="action_low"):
+        SB3VecEnv.make(1, action_low=0.5)
