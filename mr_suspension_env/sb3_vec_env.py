@@ -42,8 +42,9 @@ class SB3VecEnv(VecEnv):
 
     @classmethod
     def make(cls, num_envs: int, config: dict[str, Any] | None = None, max_episode_steps: int = 1000,
-             reset_seed: int | None = None) -> SB3VecEnv:  # fmt: skip
-        return cls(MRQuarterCarVectorEnv(num_envs, config=config, max_episode_steps=max_episode_steps), reset_seed)
+             reset_seed: int | None = None, action_low: float | None = None) -> SB3VecEnv:  # fmt: skip
+        venv = MRQuarterCarVectorEnv(num_envs, config=config, max_episode_steps=max_episode_steps)
+        return cls(venv, reset_seed, action_low)
 
     def reset(self) -> np.ndarray:
         if self.reset_seed is not None:
