@@ -99,3 +99,28 @@ def test_stepping_one_interval_at_a_time_with_offsets_equals_one_rollout():
         o, _ = kernel.rollout(split, volts[:, j : j + 1], roads, 0.005, m, car.packed, offsets=np.full(n, 2 * m * j))
         np.testing.assert_array_equal(o[:, 0], out[:, j])
     np.testing.assert_array_equal(split, whole)
+
+
+def test_generated_four_lane_substep_is_up_to_date():
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "gen_kernel_lanes.py"
+    res = subprocess.run([sys.executable, str(script), "--check"], capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0, res.stdout + res.stderr
+
+
+def test_four_lane_batch_handles_remainders_and_a_bad_car():
+    car = QuarterCar()
+    n, k, m = 7, 5, 2  # one group of four, then three single cars
+    roads = np.stack([road_samples(ISO8608Road("C", 20.0, 1.0, seed=i), 0, 0.01, m, k) for i in range(n)])
+    roads[2, 9:] = np.nan  # car 2 goes non-finite in its third interval
+    states = np.tile(car.initial_state(1.0), (n, 1))
+    out, bad = kernel.rollout(states, np.full((n, k), 1.0), roads, 0.005, m, car.packed)
+    assert bad.tolist() == [-1, -1, 2, -1, -1, -1, -1]
+    for i in (0, 3, 6):
+        s1 = car.initial_state(1.0)[None, :]
+        o1, _ = kernel.rollout(s1, np.full((1, k), 1.0), roads[i : i + 1], 0.005, m, car.packed)
+        np.testing.assert_array_equal(o1[0], out[i])
+    assert np.isfinite(states[2]).all()
