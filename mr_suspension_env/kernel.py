@@ -447,8 +447,35 @@ def _rollout_block(i0, i1, states, volts, road, offsets, h, m, p, out, bad):
 
 
 @njit(cache=True)
+def _rollout_car(i, states, volts, road, offsets, h, m, p, out):
+    """Advance car i over all intervals with its state in registers (the few-car path: one trajectory
+    is a serial chain, so the lanes of ``_rollout_block`` cannot help it). Returns the first non-finite
+    interval, or −1; the car's state then stays at the start of that interval."""
+    e_half = math.exp(-p[P_SIGMA] * 0.5 * h)
+    mr = p[P_KIND] == KIND_MR
+    xb, vb, xw, vw, y, z, u = (states[i, 0], states[i, 1], states[i, 2], states[i, 3], states[i, 4],
+                               states[i, 5], states[i, 6])  # fmt: skip
+    ab, aw, yd, r, fd = _rates(xb, vb, xw, vw, y, z, _coefficients(u, p), road[i, offsets[i]], p)
+    for kk in range(volts.shape[1]):
+        for j in range(m):
+            base = offsets[i] + 2 * (kk * m + j)
+            xb, vb, xw, vw, y, z, u, ab, aw, yd, r, fd = _substep(
+                xb, vb, xw, vw, y, z, u, ab, aw, yd, r, volts[i, kk], road[i, base + 1], road[i, base + 2], h, e_half,
+                mr, p,
+            )  # fmt: skip
+        if not (math.isfinite(xb) and math.isfinite(vb) and math.isfinite(xw) and math.isfinite(vw)
+                and math.isfinite(y) and math.isfinite(z) and math.isfinite(ab) and math.isfinite(aw)):  # fmt: skip
+            return kk
+        states[i, 0], states[i, 1], states[i, 2], states[i, 3] = xb, vb, xw, vw
+        states[i, 4], states[i, 5], states[i, 6] = y, z, u
+        _record(out[i, kk], xb, vb, ab, xw, vw, aw, fd, y, z, u, road[i, offsets[i] + 2 * (kk + 1) * m], p)
+    return -1
+
+
+@njit(cache=True)
 def _rollout_serial(states, volts, road, offsets, h, m, p, out, bad):
-    _rollout_block(0, states.shape[0], states, volts, road, offsets, h, m, p, out, bad)
+    for i in range(states.shape[0]):
+        bad[i] = _rollout_car(i, states, volts, road, offsets, h, m, p, out)
 
 
 @njit(cache=True, parallel=True)
