@@ -79,7 +79,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=50)
     args = parser.parse_args()
     trajectory(args.repeats)
-    batch(args.repeats)
+    batch(max(args.repeats, 200))  # the 1024-car step is short: more repeats for a stable median
 
 
 if __name__ == "__main__":
