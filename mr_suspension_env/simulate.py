@@ -82,8 +82,7 @@ def substeps(interval: float, max_substep: float) -> int:
 
 def road_samples(road: Road, t0: float, interval: float, m: int, n_intervals: int) -> np.ndarray:
     """Road height at every half substep of ``n_intervals`` intervals from ``t0`` (kernel layout)."""
-    t = t0 + np.arange(2 * m * n_intervals + 1) * (interval / (2 * m))
-    return road.position(t)
+    return road.samples(t0, interval / (2 * m), 2 * m * n_intervals + 1)
 
 
 def simulate(

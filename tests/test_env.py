@@ -241,13 +241,13 @@ def test_record_video(tmp_path):
     pytest.importorskip("moviepy", reason="moviepy is a dev/render extra; scripts/setup.sh installs it")
     from gymnasium.wrappers import RecordVideo
 
-    env = RecordVideo(gym.make("MRQuarterCar-v0", render_mode="rgb_array", max_episode_steps=60),
-                      video_folder=str(tmp_path), episode_trigger=lambda e: True, disable_logger=True)  # fmt: skip
+    base = gym.make("MRQuarterCar-v0", render_mode="rgb_array", max_episode_steps=60)
+    env = RecordVideo(base, video_folder=str(tmp_path / "videos"), episode_trigger=lambda e: True, disable_logger=True)
     env.reset(seed=0)
     done = False
     while not done:
         _, _, term, trunc, _ = env.step(env.action_space.sample())
         done = term or trunc
     env.close()
-    videos = list(tmp_path.glob("*.mp4"))
+    videos = list((tmp_path / "videos").glob("*.mp4"))
     assert videos and videos[0].stat().st_size > 1000
