@@ -253,6 +253,14 @@ def train(
     except KeyboardInterrupt:
         interrupted = True
     save_checkpoint(model, run)
+    if not interrupted and not np.isfinite(eval_cb.best_mean_reward):  # a budget below eval_freq: validate once
+        from stable_baselines3.common.evaluation import evaluate_policy
+        from stable_baselines3.common.vec_env import sync_envs_normalization
+
+        if normalize:
+            sync_envs_normalization(train_env, eval_env)
+        eval_cb.best_mean_reward, _ = evaluate_policy(model, eval_env, n_eval_episodes=eval_episodes)
+        _atomic_save(model.save, run / "best_model.zip")
     if not interrupted:
         _atomic_save(model.save, run / "final_model.zip")
         if normalize:
