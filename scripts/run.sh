@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The main job: set up, reproduce the paper's section 4, train PPO and SAC with the default configs,
 # and benchmark them against every baseline. Outputs: out/paper/, runs/, out/benchmark/report.md.
-#   bash scripts/run.sh           full budgets (about 15 minutes on a 2-core machine)
-#   bash scripts/run.sh --quick   small budgets, for a look in a few minutes
+#   bash scripts/run.sh           full budgets (10 minutes on a clean 2-core machine, set-up included)
+#   bash scripts/run.sh --quick   small budgets (about 1 minute), for a look
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
