@@ -20,6 +20,11 @@ non-stiff states (x_B, v_B, x_W, v_W, y) together with s by classic RK4, and at 
 z *exactly* from the substep's stroke increment. U is advanced exactly too: the command is held
 constant over the control interval (zero-order hold), so U(τ) = v + (U₀ − v)·e^(−στ).
 No state is ever clipped; a non-finite state is reported to the caller, which raises.
+
+Loops. Few cars (``simulate``, the single env) go one car at a time with the state in registers
+(``_rollout_car``); batches go by blocks of cars, four at a time with their substeps interleaved
+(``_advance4``, generated from ``_substep`` by scripts/gen_kernel_lanes.py), on all cores. Both run
+the same floating-point operations, so a car's trajectory is bit-identical either way (tested).
 """
 
 from __future__ import annotations
