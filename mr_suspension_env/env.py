@@ -124,7 +124,7 @@ class MRQuarterCarEnv(gym.Env):
         self._batch = CarBatch(self.config, 1)
         self._sampler = build_sampler(self.config)
         car = self._batch.car
-        self.v_max = float(car.v_max)
+        self.v_min, self.v_max = float(car.v_min), float(car.v_max)
         self.action_space = FastBox(np.float32(car.v_min), np.float32(self.v_max), (1,), np.float32)
         self.observation_space = spaces.Box(self._batch.obs_low, self._batch.obs_high, dtype=np.float32)
         self.observation_names = self._batch.obs_names
@@ -156,7 +156,7 @@ class MRQuarterCarEnv(gym.Env):
 
     def step(self, action):
         v = _single_action(action)
-        self._volts[0] = min(max(v, 0.0), self.v_max)
+        self._volts[0] = min(max(v, self.v_min), self.v_max)
         bad = self._batch.step(self._volts)
         if bad.size:
             b = self._batch

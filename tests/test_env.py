@@ -251,3 +251,11 @@ def test_record_video(tmp_path):
     env.close()
     videos = list((tmp_path / "videos").glob("*.mp4"))
     assert videos and videos[0].stat().st_size > 1000
+
+
+def test_a_configured_voltage_range_bounds_the_clipping():
+    env = MRQuarterCarEnv(config={"mr_damper": {"v_min": 0.5, "v_max": 1.5}})
+    assert env.action_space.low[0] == 0.5
+    env.reset(seed=0)
+    assert env.step(np.array([0.0], np.float32))[4]["voltage"] == 0.5
+    assert env.step(np.array([9.0], np.float32))[4]["voltage"] == 1.5
