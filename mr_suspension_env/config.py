@@ -174,3 +174,7 @@ def validate_config(cfg: Mapping[str, Any]) -> None:
             cls(**cfg[section])
         except (TypeError, ValueError) as exc:
             raise ValueError(f"config {section!r}: {exc}") from None
+    damper = MRDamperParams(**cfg["mr_damper"])
+    if cfg["damper"] == "mr" and not damper.v_min <= cfg["initial_voltage"] <= damper.v_max:
+        raise ValueError(f"config 'initial_voltage' ({cfg['initial_voltage']!r}) must be within the damper's "
+                         f"[{damper.v_min}, {damper.v_max}] V")  # fmt: skip

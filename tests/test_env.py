@@ -254,7 +254,9 @@ def test_record_video(tmp_path):
 
 
 def test_a_configured_voltage_range_bounds_the_clipping():
-    env = MRQuarterCarEnv(config={"mr_damper": {"v_min": 0.5, "v_max": 1.5}})
+    with pytest.raises(ValueError, match="initial_voltage"):
+        MRQuarterCarEnv(config={"mr_damper": {"v_min": 0.5, "v_max": 1.5}})  # starts at 0 V: outside
+    env = MRQuarterCarEnv(config={"mr_damper": {"v_min": 0.5, "v_max": 1.5}, "initial_voltage": 0.5})
     assert env.action_space.low[0] == 0.5
     env.reset(seed=0)
     assert env.step(np.array([0.0], np.float32))[4]["voltage"] == 0.5
