@@ -193,6 +193,81 @@ def cmd_compare_models(args: argparse.Namespace) -> int:
     return 0
 
 
+def _records(paths: list[str], x_unit: str, force_unit: str):
+    from . import identify
+
+    records = []
+    for p in paths:
+        path = Path(p)
+        if not path.exists():
+            raise CLIError(f"data file {path} does not exist")
+        if path.suffix.lower() == ".csv":
+            records.append(identify.load_csv(path, x_unit, force_unit))
+        else:
+            records.append(identify.load_sine_test(path))
+    return records
+
+
+def cmd_fit(args: argparse.Namespace) -> int:
+    import json
+
+    from . import identify
+
+    outputs = [Path(p) for p in (args.out, args.plot) if p]
+    refuse_overwrite(outputs, args.force)
+    records = _records(args.data, args.x_unit, args.force_unit)
+    result = identify.fit(args.model, records, seed=args.seed)
+    for name, e in zip(result.records, result.nrmse, strict=True):
+        print(f"{args.model} on {name}: NRMSE {e:.4f}")
+    print(json.dumps(result.params, indent=1))
+    if args.out:
+        Path(args.out).write_text(json.dumps({"model": args.model, "params": result.params, "records": result.records,
+                                              "nrmse": result.nrmse, "seed": args.seed}, indent=1))  # fmt: skip
+    if args.plot:
+        identify.plot_fit(result.model, records, args.plot, f"{args.model} fitted (NRMSE {np.mean(result.nrmse):.3f})")
+    for p in outputs:
+        print(f"wrote {p}")
+    return 0
+
+
+def cmd_rank_models(args: argparse.Namespace) -> int:
+    from . import identify
+
+    out = Path(args.out)
+    refuse_overwrite([out / "ranking.md"], args.force)
+    data = Path(args.data)
+    if not data.is_dir():
+        raise CLIError(f"--data {data} is not a folder")
+    records = [identify.load_sine_test(p) for p in sorted(data.glob("*.txt"))]
+    if args.current is not None:
+        records = [r for r in records if r.current is not None and abs(r.current - args.current) < 1e-9]
+    if not records:
+        raise CLIError(f"no records in {data}" + (f" at {args.current} A" if args.current is not None else ""))
+    ranking = identify.rank_models(records, args.models, seed=args.seed)
+    out.mkdir(parents=True, exist_ok=True)
+    names = [r.name for r in records]
+    lines = ["| model | " + " | ".join(names) + " | mean | mean cross-validated |", "|---|" + "---|" * (len(names) + 2)]
+    for model, res in sorted(ranking.items(), key=lambda kv: np.mean(list(kv[1]["nrmse"].values()))):
+        e = res["nrmse"]
+        cv = res["cv_nrmse"]
+        cv_mean = f"{np.mean(list(cv.values())):.4f}" if cv else "–"
+        lines.append(
+            f"| {model} | "
+            + " | ".join(f"{e[n]:.4f}" for n in names)
+            + f" | {np.mean(list(e.values())):.4f} | {cv_mean} |"
+        )
+        fit1 = res["fits"][names[0]]
+        identify.plot_fit(
+            fit1.model, [records[0]], out / f"{model}.png", f"{model} on {names[0]}: NRMSE {fit1.nrmse[0]:.3f}"
+        )
+    text = "NRMSE = RMS(model − measured)/RMS(measured); each model fitted to each record alone; cross-validated: " \
+           "fitted to the other records, predicting this one.\n\n" + "\n".join(lines) + "\n"  # fmt: skip
+    (out / "ranking.md").write_text(text)
+    print(text, end="")
+    print(f"wrote {out / 'ranking.md'} and one overlay plot per model")
+    return 0
+
+
 def cmd_paper(args: argparse.Namespace) -> int:
     from . import paper
 
@@ -276,6 +351,28 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("evaluate", help="benchmark baselines and trained agents (same as evaluate.py)")
     add_evaluate_arguments(p)
     p.set_defaults(func=run_evaluate)
+
+    from .identify import FITTABLE
+
+    p = sub.add_parser("fit", help="fit a damper model to measured records")
+    p.add_argument("--model", required=True, choices=list(FITTABLE))
+    p.add_argument("--data", nargs="+", required=True, help="shipped-format .txt files or CSVs (t, x, v, force)")
+    p.add_argument("--x-unit", default="m", help="CSV displacement/velocity unit: m, cm or mm (default m)")
+    p.add_argument("--force-unit", default="N", help="CSV force unit: N or kN (default N)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", help="JSON file of the fitted parameters")
+    p.add_argument("--plot", help="PNG overlay of measured and predicted loops")
+    p.add_argument("--force", action="store_true", help="overwrite existing output files")
+    p.set_defaults(func=cmd_fit)
+
+    p = sub.add_parser("rank-models", help="fit every model to the same records and rank them")
+    p.add_argument("--data", required=True, help="folder of shipped-format .txt records")
+    p.add_argument("--current", type=float, help="only records at this coil current, A")
+    p.add_argument("--models", nargs="*", choices=list(FITTABLE), help="subset (default: all fittable)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--force", action="store_true")
+    p.set_defaults(func=cmd_rank_models)
 
     p = sub.add_parser("tune-baselines", help="tune the classic controllers on training roads")
     p.add_argument("--episodes", type=int, default=64, help="training-road episodes per candidate (default 64)")

@@ -1,0 +1,85 @@
+"""Fitting on the shipped measurements of a real MR damper (data: MIT licence, see its LICENSE)."""
+
+import numpy as np
+import pytest
+
+from mr_suspension_env.dampers import make_damper
+from mr_suspension_env.identify import DATA_DIR, fit, load_csv, load_sine_test, model_force, shipped_records
+
+
+@pytest.fixture(scope="module")
+def record_1A():
+    return load_sine_test(DATA_DIR / "10mm1Hz1A.txt")
+
+
+def test_shipped_data_and_licence_are_there():
+    assert len(shipped_records()) == 20
+    assert "MIT License" in (DATA_DIR / "LICENSE").read_text()
+
+
+def test_loader_converts_to_si(record_1A):
+    raw = np.loadtxt(DATA_DIR / "10mm1Hz1A.txt")
+    assert record_1A.current == 1.0
+    np.testing.assert_allclose(record_1A.x, raw[:, 1] * 1e-3)
+    assert 0.009 < np.abs(record_1A.x).max() < 0.011  # a 10 mm test
+    assert 1000 < np.abs(record_1A.force).max() < 2000
+
+
+@pytest.fixture(scope="module")
+def fits(record_1A):
+    return {name: fit(name, [record_1A], seed=0) for name in ("bingham", "hysteretic_bingham", "modified_bouc_wen")}
+
+
+def test_modified_bouc_wen_fits_a_1A_record_closely(fits):
+    # 0.08: the paper's form with n = 2 reproduces the loops to about 5.6 % here; a clearly wrong model
+    # (Bingham) misses by ~20 %.
+    assert fits["modified_bouc_wen"].nrmse[0] < 0.08
+
+
+def test_bingham_is_clearly_worse_than_the_hysteretic_models(fits):
+    b = fits["bingham"].nrmse[0]
+    assert b > 2 * fits["modified_bouc_wen"].nrmse[0] and b > 2 * fits["hysteretic_bingham"].nrmse[0]
+
+
+def test_fits_are_reproducible_for_a_seed(record_1A, fits):
+    again = fit("modified_bouc_wen", [record_1A], seed=0)
+    assert again.params == fits["modified_bouc_wen"].params
+
+
+def test_model_force_of_a_stateless_model_is_its_formula(record_1A):
+    m = make_damper("bingham", c0=1000.0, Fy=500.0, f0=0.0)
+    np.testing.assert_allclose(model_force(m, record_1A), 1000.0 * record_1A.v + 500.0 * np.sign(record_1A.v))
+
+
+def test_csv_loader_units_and_bad_files(tmp_path):
+    t = np.arange(20) * 0.01
+    good = tmp_path / "good.csv"
+    np.savetxt(good, np.column_stack([t, 5 * np.sin(t), 5 * np.cos(t), 100 * np.sin(t)]), delimiter=",",
+               header="t,x,v,force", comments="")  # fmt: skip
+    rec = load_csv(good, x_unit="mm", force_unit="kN")
+    assert rec.x.max() == pytest.approx(5e-3 * np.sin(t).max()) and rec.force.max() == pytest.approx(
+        1e5 * np.sin(t).max()
+    )
+    missing = tmp_path / "missing.csv"
+    np.savetxt(missing, np.column_stack([t, t]), delimiter=",", header="t,x", comments="")
+    with pytest.raises(ValueError, match="missing column"):
+        load_csv(missing)
+    nan = tmp_path / "nan.csv"
+    data = np.column_stack([t, t, t, t])
+    data[3, 3] = np.nan
+    np.savetxt(nan, data, delimiter=",", header="t,x,v,force", comments="")
+    with pytest.raises(ValueError, match="'force' has non-finite"):
+        load_csv(nan)
+    with pytest.raises(ValueError, match="unknown displacement unit 'inch'"):
+        load_csv(good, x_unit="inch")
+    three = tmp_path / "three.txt"
+    np.savetxt(three, np.column_stack([t, t, t]))
+    with pytest.raises(ValueError, match="expected 4 columns"):
+        load_sine_test(three)
+
+
+def test_bad_model_names(record_1A):
+    with pytest.raises(ValueError, match="'nope'"):
+        fit("nope", [record_1A])
+    with pytest.raises(ValueError, match="not fitted yet"):
+        fit("modified_bouc_wen_voltage", [record_1A])
