@@ -216,6 +216,18 @@ def cmd_fit(args: argparse.Namespace) -> int:
     outputs = [Path(p) for p in (args.out, args.plot) if p]
     refuse_overwrite(outputs, args.force)
     records = _records(args.data, args.x_unit, args.force_unit)
+    if args.current_dependent:
+        if args.model != "modified_bouc_wen":
+            raise CLIError("--current-dependent fits the modified_bouc_wen model (eqs. 14–16)")
+        cf = identify.fit_current_dependent(records, seed=args.seed)
+        for name, e in cf.nrmse.items():
+            print(f"{args.model} (current-dependent) on {name}: NRMSE {e:.4f}")
+        print(json.dumps(cf.params, indent=1))
+        if args.out:
+            Path(args.out).write_text(json.dumps({"model": "modified_bouc_wen", "current_dependent": True,
+                                                  "params": cf.params, "nrmse": cf.nrmse, "seed": args.seed}, indent=1))  # fmt: skip
+            print(f"wrote {args.out}")
+        return 0
     result = identify.fit(args.model, records, seed=args.seed)
     for name, e in zip(result.records, result.nrmse, strict=True):
         print(f"{args.model} on {name}: NRMSE {e:.4f}")
@@ -360,6 +372,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--x-unit", default="m", help="CSV displacement/velocity unit: m, cm or mm (default m)")
     p.add_argument("--force-unit", default="N", help="CSV force unit: N or kN (default N)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--current-dependent", action="store_true",
+                   help="modified_bouc_wen only: α, c0, c1 affine in the coil current across the records")  # fmt: skip
     p.add_argument("--out", help="JSON file of the fitted parameters")
     p.add_argument("--plot", help="PNG overlay of measured and predicted loops")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")

@@ -321,3 +321,69 @@ def plot_fit(model, records: list[Record], path, title: str) -> None:
     axes[-1][1].set_xlabel("velocity (m/s)")
     fig.suptitle(title)
     save_figure(fig, path)
+
+
+# --- current-dependent modified Bouc-Wen (eqs. 14–16 with the coil current as the input) ---------------
+CURRENT_PARAMS = ("c0a", "c0b", "c1a", "c1b", "alpha_a", "alpha_b", "k0", "k1", "beta", "gamma", "f0")
+
+
+@dataclass(frozen=True)
+class CurrentFit:
+    params: dict[str, float]
+    nrmse: dict[str, float]  # record name → NRMSE
+
+    def model_at(self, current: float):
+        """The modified Bouc-Wen model at a coil current (A)."""
+        p = self.params
+        return make_damper("modified_bouc_wen", c0=p["c0a"] + p["c0b"] * current, c1=p["c1a"] + p["c1b"] * current,
+                           alpha=p["alpha_a"] + p["alpha_b"] * current, k0=p["k0"], k1=p["k1"], beta=p["beta"],
+                           gamma=p["gamma"], f0=p["f0"], A=FIXED["A"], n=FIXED["n"])  # fmt: skip
+
+
+def fit_current_dependent(records: list[Record], seed: int = 0, starts: int = 2, max_nfev: int = 300) -> CurrentFit:
+    """One modified Bouc-Wen model for records at several coil currents: α, c0, c1 affine in the current
+    (eqs. 14–16, the current standing in for the voltage), the other parameters shared."""
+    if any(r.current is None for r in records):
+        raise ValueError("every record needs its coil current (shipped file names carry it)")
+    if len({r.current for r in records}) < 2:
+        raise ValueError("a current-dependent fit needs records at two or more currents")
+    lo, hi = min(records, key=lambda r: r.current), max(records, key=lambda r: r.current)
+    g_lo = _initial_guess("modified_bouc_wen", [lo])
+    g_hi = _initial_guess("modified_bouc_wen", [hi])
+    span = hi.current - lo.current
+    g = {"k0": g_hi["k0"], "k1": g_hi["k1"], "beta": g_hi["beta"], "gamma": g_hi["gamma"], "f0": g_hi["f0"]}
+    for name, key in (("c0", "c0"), ("c1", "c1"), ("alpha", "alpha")):
+        slope = max((g_hi[key] - g_lo[key]) / span, 1e-3 * g_hi[key])
+        g[f"{name}a" if name != "alpha" else "alpha_a"] = max(g_lo[key] - slope * lo.current, 1e-3 * g_hi[key])
+        g[f"{name}b" if name != "alpha" else "alpha_b"] = slope
+    keys = list(CURRENT_PARAMS)
+    f_scale = float(np.sqrt(np.mean(np.concatenate([r.force for r in records]) ** 2)))
+    signed = np.array([k in SIGNED for k in keys])
+    theta0 = np.array([g[k] / f_scale if k in SIGNED else math.log(g[k]) for k in keys])
+    lower, upper = np.where(signed, -10.0, theta0 - 12.0), np.where(signed, 10.0, theta0 + 12.0)
+
+    def unpack(theta):
+        return {k: (th * f_scale if k in SIGNED else math.exp(th)) for k, th in zip(keys, theta, strict=True)}
+
+    def residual(theta):
+        cf = CurrentFit(unpack(theta), {})
+        parts = []
+        for r in records:
+            try:
+                f = model_force(cf.model_at(r.current), r)
+            except ValueError:
+                f = np.full(r.force.size, np.nan)
+            parts.append((f - r.force) / (f_scale * math.sqrt(r.force.size)))
+        res = np.concatenate(parts)
+        return np.clip(np.where(np.isfinite(res), res, 1e6), -1e6, 1e6)
+
+    rng = np.random.default_rng(seed)
+    best = None
+    for s in range(starts):
+        start = theta0 if s == 0 else np.clip(theta0 + np.where(signed, 0.1, 1.0) * rng.normal(size=theta0.size),
+                                              lower + 1e-9, upper - 1e-9)  # fmt: skip
+        sol = least_squares(residual, start, bounds=(lower, upper), method="trf", x_scale="jac", max_nfev=max_nfev)
+        if best is None or sol.cost < best.cost:
+            best = sol
+    cf = CurrentFit(unpack(best.x), {})
+    return CurrentFit(cf.params, {r.name: nrmse(cf.model_at(r.current), [r])[0] for r in records})

@@ -83,3 +83,16 @@ def test_bad_model_names(record_1A):
         fit("nope", [record_1A])
     with pytest.raises(ValueError, match="not fitted yet"):
         fit("modified_bouc_wen_voltage", [record_1A])
+
+
+def test_current_dependent_fit_covers_all_currents_with_one_model():
+    from mr_suspension_env.identify import fit_current_dependent
+
+    records = [load_sine_test(p) for p in sorted(DATA_DIR.glob("10mm1Hz*.txt"))]
+    assert sorted(r.current for r in records) == [0.0, 0.25, 0.5, 0.75, 1.0]
+    cf = fit_current_dependent(records, seed=0)
+    assert max(cf.nrmse.values()) < 0.15  # one model for 0–1 A (0.07–0.11 measured)
+    assert cf.params["alpha_b"] > 0 and cf.params["c0b"] > 0  # the yield force grows with current
+    assert cf.model_at(1.0).alpha > cf.model_at(0.0).alpha
+    with pytest.raises(ValueError, match="two or more currents"):
+        fit_current_dependent(records[:1])
