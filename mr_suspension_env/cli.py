@@ -224,8 +224,9 @@ def cmd_fit(args: argparse.Namespace) -> int:
             print(f"{args.model} (current-dependent) on {name}: NRMSE {e:.4f}")
         print(json.dumps(cf.params, indent=1))
         if args.out:
-            Path(args.out).write_text(json.dumps({"model": "modified_bouc_wen", "current_dependent": True,
-                                                  "params": cf.params, "nrmse": cf.nrmse, "seed": args.seed}, indent=1))  # fmt: skip
+            record = {"model": "modified_bouc_wen", "current_dependent": True, "params": cf.params,
+                      "nrmse": cf.nrmse, "seed": args.seed}  # fmt: skip
+            Path(args.out).write_text(json.dumps(record, indent=1))
             print(f"wrote {args.out}")
         return 0
     result = identify.fit(args.model, records, seed=args.seed)
