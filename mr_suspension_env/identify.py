@@ -239,6 +239,43 @@ def _initial_guess(name: str, records: list[Record]) -> dict[str, float]:
     return g
 
 
+class _Parameters:
+    """Fitted parameters as one vector: positive ones as logarithms, the signed (f0) in RMS-force units.
+
+    Bounds: e^±12 (≈1.6e5×) around each scale guess, |f0| within 10 RMS forces — wide, and no overflow.
+    """
+
+    def __init__(self, guess: dict[str, float], f_scale: float) -> None:
+        self.keys = list(guess)
+        self.f_scale = f_scale
+        self.signed = np.array([k in SIGNED for k in self.keys])
+        self.theta0 = np.array([guess[k] / f_scale if k in SIGNED else math.log(guess[k]) for k in self.keys])
+        self.lower = np.where(self.signed, -10.0, self.theta0 - 12.0)
+        self.upper = np.where(self.signed, 10.0, self.theta0 + 12.0)
+
+    def unpack(self, theta: np.ndarray) -> dict[str, float]:
+        return {k: (th * self.f_scale if k in SIGNED else math.exp(th)) for k, th in zip(self.keys, theta, strict=True)}
+
+    def solve(self, residual, seed: int, starts: int, max_nfev: int):
+        """The best of ``starts`` least-squares runs: the guess, then seeded log-normal perturbations."""
+        rng = np.random.default_rng(seed)
+        best = None
+        for s in range(starts):
+            jitter = np.where(self.signed, 0.1, 1.0) * rng.normal(size=self.theta0.size)
+            start = self.theta0 if s == 0 else np.clip(self.theta0 + jitter, self.lower + 1e-9, self.upper - 1e-9)
+            sol = least_squares(residual, start, bounds=(self.lower, self.upper), method="trf", x_scale="jac",
+                                max_nfev=max_nfev)  # fmt: skip
+            if best is None or sol.cost < best.cost:
+                best = sol
+        return best
+
+
+def _capped(res: np.ndarray) -> np.ndarray:
+    """A wild trial point (a force 10⁶ RMS forces off, or non-finite) only has to be rejected; capping keeps
+    the optimiser's sum of squares from overflowing."""
+    return np.clip(np.where(np.isfinite(res), res, 1e6), -1e6, 1e6)
+
+
 def fit(name: str, records: list[Record], seed: int = 0, starts: int = 3, max_nfev: int = 400) -> FitResult:
     """Least-squares fit of model ``name`` to ``records`` (all at one coil current)."""
     if name not in MODELS:
@@ -248,39 +285,22 @@ def fit(name: str, records: list[Record], seed: int = 0, starts: int = 3, max_nf
     if not records:
         raise ValueError("fit needs at least one record")
     g = _initial_guess(name, records)
-    keys = list(g)
     f_scale = float(np.sqrt(np.mean(np.concatenate([r.force for r in records]) ** 2)))
+    space = _Parameters(g, f_scale)
     fixed = {k: v for k, v in FIXED.items() if k in {f.name for f in MODELS[name].__dataclass_fields__.values()}}
     template = make_damper(name, **{**g, **fixed})
     weights = [1.0 / math.sqrt(r.force.size) for r in records]  # each record counts equally
 
-    def unpack(theta):
-        return {k: (th * f_scale if k in SIGNED else math.exp(th)) for k, th in zip(keys, theta, strict=True)}
-
     def residual(theta):
         try:
-            model = replace(template, **unpack(theta))
+            model = replace(template, **space.unpack(theta))
         except ValueError:
             return np.full(sum(r.force.size for r in records), 1e3)
         parts = [w * (model_force(model, r) - r.force) / f_scale for w, r in zip(weights, records, strict=True)]
-        res = np.concatenate(parts)
-        # A wild trial point (a force 10⁶ RMS forces off, or non-finite) only has to be rejected; capping
-        # keeps the optimiser's sum of squares from overflowing.
-        return np.clip(np.where(np.isfinite(res), res, 1e6), -1e6, 1e6)
+        return _capped(np.concatenate(parts))
 
-    theta0 = np.array([g[k] / f_scale if k in SIGNED else math.log(g[k]) for k in keys])
-    signed = np.array([k in SIGNED for k in keys])
-    # Bounds: e^±12 (≈1.6e5×) around each scale guess, |f0| within 10 RMS forces — wide, and no overflow.
-    lower, upper = np.where(signed, -10.0, theta0 - 12.0), np.where(signed, 10.0, theta0 + 12.0)
-    rng = np.random.default_rng(seed)
-    best = None
-    for s in range(starts):
-        start = theta0 if s == 0 else np.clip(theta0 + np.where(signed, 0.1, 1.0) * rng.normal(size=theta0.size),
-                                              lower + 1e-9, upper - 1e-9)  # fmt: skip
-        sol = least_squares(residual, start, bounds=(lower, upper), method="trf", x_scale="jac", max_nfev=max_nfev)
-        if best is None or sol.cost < best.cost:
-            best = sol
-    params = unpack(best.x)
+    best = space.solve(residual, seed, starts, max_nfev)
+    params = space.unpack(best.x)
     model = replace(template, **params)
     return FitResult(model, params, nrmse(model, records), [r.name for r in records], float(best.cost))
 
@@ -356,17 +376,11 @@ def fit_current_dependent(records: list[Record], seed: int = 0, starts: int = 2,
         slope = max((g_hi[key] - g_lo[key]) / span, 1e-3 * g_hi[key])
         g[f"{name}a" if name != "alpha" else "alpha_a"] = max(g_lo[key] - slope * lo.current, 1e-3 * g_hi[key])
         g[f"{name}b" if name != "alpha" else "alpha_b"] = slope
-    keys = list(CURRENT_PARAMS)
     f_scale = float(np.sqrt(np.mean(np.concatenate([r.force for r in records]) ** 2)))
-    signed = np.array([k in SIGNED for k in keys])
-    theta0 = np.array([g[k] / f_scale if k in SIGNED else math.log(g[k]) for k in keys])
-    lower, upper = np.where(signed, -10.0, theta0 - 12.0), np.where(signed, 10.0, theta0 + 12.0)
-
-    def unpack(theta):
-        return {k: (th * f_scale if k in SIGNED else math.exp(th)) for k, th in zip(keys, theta, strict=True)}
+    space = _Parameters({k: g[k] for k in CURRENT_PARAMS}, f_scale)
 
     def residual(theta):
-        cf = CurrentFit(unpack(theta), {})
+        cf = CurrentFit(space.unpack(theta), {})
         parts = []
         for r in records:
             try:
@@ -374,16 +388,7 @@ def fit_current_dependent(records: list[Record], seed: int = 0, starts: int = 2,
             except ValueError:
                 f = np.full(r.force.size, np.nan)
             parts.append((f - r.force) / (f_scale * math.sqrt(r.force.size)))
-        res = np.concatenate(parts)
-        return np.clip(np.where(np.isfinite(res), res, 1e6), -1e6, 1e6)
+        return _capped(np.concatenate(parts))
 
-    rng = np.random.default_rng(seed)
-    best = None
-    for s in range(starts):
-        start = theta0 if s == 0 else np.clip(theta0 + np.where(signed, 0.1, 1.0) * rng.normal(size=theta0.size),
-                                              lower + 1e-9, upper - 1e-9)  # fmt: skip
-        sol = least_squares(residual, start, bounds=(lower, upper), method="trf", x_scale="jac", max_nfev=max_nfev)
-        if best is None or sol.cost < best.cost:
-            best = sol
-    cf = CurrentFit(unpack(best.x), {})
+    cf = CurrentFit(space.unpack(space.solve(residual, seed, starts, max_nfev).x), {})
     return CurrentFit(cf.params, {r.name: nrmse(cf.model_at(r.current), [r])[0] for r in records})
