@@ -26,6 +26,7 @@ from mr_suspension_env.vector_env import MRQuarterCarVectorEnv
 
 from .base import load_yaml
 from .baselines import baseline_names, env_config_for, make_controller
+from .rollout import run_episodes
 
 DEFAULT_SUITE = Path(__file__).resolve().parent.parent / "configs" / "eval.yml"
 CHANNELS = ("a_body", "sws", "dtl", "damper_force", "damper_velocity", "voltage")
@@ -168,16 +169,7 @@ def run_policy(policy: Any, env_config: Mapping[str, Any], suite: Suite) -> tupl
     n = len(episodes)
     steps = round(suite.duration * default_config()["control_frequency"])
     cfg = {**env_config, "episode_duration": suite.duration}
-    venv = MRQuarterCarVectorEnv(n, config=cfg, max_episode_steps=steps)
-    obs, _ = venv.reset(seed=0, options={"roads": [spec for _, _, spec in episodes]})
-    hist = {c: np.zeros((n, steps)) for c in CHANNELS}
-    returns = np.zeros(n)
-    for k in range(steps):
-        action, _ = policy.predict(obs, deterministic=True)
-        obs, reward, _terminated, _truncated, info = venv.step(action)
-        returns += reward
-        for c in CHANNELS:
-            hist[c][:, k] = info[c]
+    returns, hist = run_episodes(policy, cfg, n, 0, steps, [spec for _, _, spec in episodes], CHANNELS)
     fs = default_config()["control_frequency"]
     load = VehicleParams().static_tire_load
     rows = []

@@ -20,7 +20,7 @@ from .params import MRDamperParams, PassiveDamperParams, VehicleParams
 from .quarter_car import QuarterCar
 from .roads import HarmonicRoad, Road, RoadSampler, StepRoad, make_road
 
-_K = {name: i for i, name in enumerate(kernel.OUTPUT_NAMES)}
+_K = kernel.OUTPUT_INDEX
 
 # Default observation: what sensors on a car measure. (name, kernel record column, bound, unit)
 # The bounds are envelopes about 3x the largest values seen over 10⁶ random bang-bang steps on ISO

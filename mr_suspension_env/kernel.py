@@ -52,6 +52,7 @@ OUTPUT_NAMES = (
     "dtl", "damper_force", "y", "z", "voltage_filtered",
 )  # fmt: skip
 N_OUT = len(OUTPUT_NAMES)
+OUTPUT_INDEX = {name: i for i, name in enumerate(OUTPUT_NAMES)}  # column of each output
 
 
 @njit(cache=True, inline="always")

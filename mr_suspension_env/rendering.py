@@ -9,7 +9,7 @@ from PIL import Image, ImageDraw
 from . import kernel
 from .quarter_car import QuarterCar
 
-_K = {name: i for i, name in enumerate(kernel.OUTPUT_NAMES)}
+_K = kernel.OUTPUT_INDEX
 WIDTH, HEIGHT = 480, 400
 PX_PER_M = 600.0  # displacements are drawn 600 px per metre, so centimetres are visible
 

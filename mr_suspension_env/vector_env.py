@@ -68,7 +68,7 @@ class MRQuarterCarVectorEnv(VectorEnv):
         self._noise_rng = seeding.np_random()[0]
         self._road_specs: list[Any] = [self.config["road"]] * self.num_envs
         self._all = np.ones(self.num_envs, dtype=np.bool_)
-        self._info_cols = np.array([kernel.OUTPUT_NAMES.index(c) for c in INFO_CHANNELS])
+        self._info_cols = np.array([kernel.OUTPUT_INDEX[c] for c in INFO_CHANNELS])
         self._masks = {"_" + k: self._all for k in (*INFO_CHANNELS, "voltage", "time", "reward_terms")}
         self._renderer = None
 
