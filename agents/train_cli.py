@@ -1,4 +1,4 @@
-"""Command line of ``train.py`` and ``mr-suspension train``."""
+"""Command line of ``train.py`` and ``mr-suspension train``: one run, a seed set, or a sweep."""
 
 from __future__ import annotations
 
@@ -12,30 +12,100 @@ from .training import ALGOS, ConfigError, train
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--algo", required=True, help=f"one of {', '.join(ALGOS)}")
     p.add_argument("--config", help="zoo-style hyperparameter YAML (default configs/<algo>.yml)")
-    p.add_argument("--timesteps", type=int, help="override n_timesteps")
+    p.add_argument("--timesteps", type=int, help="override n_timesteps (with --sweep: each trial's budget)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--n-envs", type=int, help="override n_envs")
-    p.add_argument("--run-dir", help="run folder (default runs/<algo>_seed<seed>)")
+    p.add_argument("--run-dir", help="run folder (default runs/<algo>_seed<seed>, runs/<algo>_seeds with --seeds, "
+                   "runs/sweep_<algo> with --sweep)")  # fmt: skip
     p.add_argument("--resume", help="continue the run in this folder from its last checkpoint")
     p.add_argument("--force", action="store_true", help="replace an existing run folder")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    g = p.add_argument_group("several seeds")
+    g.add_argument("--seeds", type=int, nargs="+", metavar="S", help="train once per seed, each in <run-dir>/seed_<S>")
+    g.add_argument("--workers", type=int, default=1, help="seeds trained at once, one process each (default 1)")
+    g = p.add_argument_group("hyperparameter sweep (Optuna)")
+    g.add_argument("--sweep", action="store_true", help="run trials of an Optuna study instead of one training run")
+    g.add_argument("--n-trials", type=int, default=20, help="stop when the study holds this many finished trials")
+    g.add_argument("--storage", help="SQLAlchemy URL of the study database, shared by every worker (default: "
+                   "sqlite:///<run-dir>/study.db); e.g. postgresql://user:password@host:5432/optuna")  # fmt: skip
+    g.add_argument("--study-name", help="default <algo>-sweep")
+    g.add_argument("--sampler", default="tpe", help="tpe (default) or random")
+    g.add_argument("--pruner", default="median", help="median (default) or none")
+    g.add_argument("--search", help="search-space YAML (default configs/search_<algo>.yml)")
+    g.add_argument("--heartbeat", type=int, default=60, help="seconds between a worker's heartbeats; a trial "
+                   "silent for twice this is marked failed and retried (default 60)")  # fmt: skip
 
 
-def run(args: argparse.Namespace) -> int:
+def _error(message: str) -> int:
+    print(f"train: error: {message}", file=sys.stderr)
+    return 2
+
+
+def _check(args: argparse.Namespace) -> str | None:
     if args.algo not in ALGOS:
-        print(f"train: error: unknown algorithm {args.algo!r}; choose one of {', '.join(ALGOS)}", file=sys.stderr)
-        return 2
+        return f"unknown algorithm {args.algo!r}; choose one of {', '.join(ALGOS)}"
     for flag in ("timesteps", "n_envs"):
         value = getattr(args, flag)
         if value is not None and value < 1:
-            print(f"train: error: --{flag.replace('_', '-')} must be positive, got {value}", file=sys.stderr)
-            return 2
+            return f"--{flag.replace('_', '-')} must be positive, got {value}"
+    if args.sweep and (args.seeds or args.resume):
+        return "--sweep cannot be combined with " + ("--seeds" if args.seeds else "--resume")
+    if args.seeds and args.resume:
+        return "--seeds cannot be combined with --resume (resume each seed's folder on its own)"
+    if args.workers < 1:
+        return f"--workers must be positive, got {args.workers}"
+    if args.workers > 1 and not args.seeds:
+        return "--workers needs --seeds (for a sweep, start one train.py --sweep per worker)"
+    if not args.sweep:
+        given = [f for f in ("storage", "study_name", "search") if getattr(args, f) is not None]
+        if given:
+            return f"--{given[0].replace('_', '-')} needs --sweep"
+    return None
+
+
+def _run_sweep(args: argparse.Namespace) -> int:
+    from .sweep import SweepError, sweep
+
+    try:
+        s = sweep(args.algo, args.n_trials, args.storage, args.study_name, args.sampler, args.pruner, args.seed,
+                  args.run_dir, args.config, args.search, args.heartbeat, args.n_envs, args.timesteps)  # fmt: skip
+    except (SweepError, ConfigError, FileExistsError) as exc:
+        return _error(str(exc))
+    states = ", ".join(f"{n} {k.lower()}" for k, n in sorted(s["states"].items()))
+    if s["best_config"]:
+        print(f"study {s['study']}: {states}; best trial {s['best_trial']} (validation return "
+              f"{s['best_value']:.1f}) → {s['best_config']}")  # fmt: skip
+    else:
+        print(f"study {s['study']}: {states}; no trial completed yet, so no best config")
+    return 0
+
+
+def _run_seeds(args: argparse.Namespace) -> int:
+    from .multi_seed import train_seeds
+
+    try:
+        s = train_seeds(args.algo, args.seeds, args.workers, args.config, args.timesteps, args.n_envs, args.run_dir,
+                        args.force)  # fmt: skip
+    except (ConfigError, FileExistsError, ValueError) as exc:
+        return _error(str(exc))
+    print(f"{len(s['results'])} of {len(args.seeds)} seeds trained → {s['set_dir']} (evaluate.py --policies "
+          f"{s['set_dir']} reports their spread)")  # fmt: skip
+    return 1 if s["errors"] else 0
+
+
+def run(args: argparse.Namespace) -> int:
+    problem = _check(args)
+    if problem:
+        return _error(problem)
+    if args.sweep:
+        return _run_sweep(args)
+    if args.seeds:
+        return _run_seeds(args)
     try:
         s = train(args.algo, args.config, args.timesteps, args.seed, args.n_envs, args.run_dir, args.resume,
                   args.force, progress_bar=not args.no_progress)  # fmt: skip
     except (ConfigError, FileExistsError, FileNotFoundError, ValueError) as exc:
-        print(f"train: error: {exc}", file=sys.stderr)
-        return 2
+        return _error(str(exc))
     best = s["best_validation_return"]
     state = "interrupted, checkpoint saved" if s["interrupted"] else "done"
     print(

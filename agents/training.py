@@ -15,7 +15,7 @@ import os
 import platform
 import shutil
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -54,7 +54,7 @@ def default_config_path(algo: str) -> Path:
 
 def load_hyperparameters(algo: str, path: str | Path | None = None) -> dict[str, Any]:
     """The resolved hyperparameters for ``algo`` from a zoo-style YAML file, validated."""
-    cls = _algo_class(algo)
+    _algo_class(algo)
     path = Path(path) if path else default_config_path(algo)
     data = load_yaml(path, ConfigError)
     if not isinstance(data, dict) or ENV_ID not in data:
@@ -63,33 +63,38 @@ def load_hyperparameters(algo: str, path: str | Path | None = None) -> dict[str,
     if unknown_ids:
         raise ConfigError(f"{path}: unknown top-level key(s) {sorted(unknown_ids)}; expected {ENV_ID!r} and 'default'")
     hp = {**(data.get("default") or {}), **(data[ENV_ID] or {})}
-    allowed = set(inspect.signature(cls.__init__).parameters) - {"self", "env", "verbose", "seed", "device",
-                                                                  "tensorboard_log", "_init_setup_model"}  # fmt: skip
+    check_hyperparameters(algo, hp, str(path))
+    return hp
+
+
+def check_hyperparameters(algo: str, hp: Mapping[str, Any], source: str) -> None:
+    """Raise :class:`ConfigError` naming ``source`` and the key for anything ``train`` would reject."""
+    allowed = set(inspect.signature(_algo_class(algo).__init__).parameters) - {
+        "self", "env", "verbose", "seed", "device", "tensorboard_log", "_init_setup_model"}  # fmt: skip
     for key in hp:
         if key not in allowed | PROJECT_KEYS:
             raise ConfigError(
-                f"{path}: unknown key {key!r} for {algo}; known: {', '.join(sorted(allowed | PROJECT_KEYS))}"
+                f"{source}: unknown key {key!r} for {algo}; known: {', '.join(sorted(allowed | PROJECT_KEYS))}"
             )
     norm = hp.get("normalize", False)
     if isinstance(norm, dict):
         bad = set(norm) - {"norm_obs", "norm_reward", "clip_obs", "clip_reward", "epsilon"}
         if bad:
-            raise ConfigError(f"{path}: normalize has unknown key(s) {sorted(bad)}")
+            raise ConfigError(f"{source}: normalize has unknown key(s) {sorted(bad)}")
     elif not isinstance(norm, bool):
-        raise ConfigError(f"{path}: normalize must be true, false or a mapping of VecNormalize options, got {norm!r}")
+        raise ConfigError(f"{source}: normalize must be true, false or a mapping of VecNormalize options, got {norm!r}")
     for key in ("n_timesteps", "n_envs"):
         if key in hp and not (isinstance(hp[key], (int, float)) and hp[key] >= 1 and float(hp[key]).is_integer()):
-            raise ConfigError(f"{path}: {key} must be a positive integer, got {hp[key]!r}")
+            raise ConfigError(f"{source}: {key} must be a positive integer, got {hp[key]!r}")
     if "n_timesteps" not in hp:
-        raise ConfigError(f"{path}: n_timesteps is required")
+        raise ConfigError(f"{source}: n_timesteps is required")
     if "env_config" in hp:
         from mr_suspension_env.config import default_config, merge_config
 
         try:
             merge_config(default_config(), hp["env_config"])
         except ValueError as exc:
-            raise ConfigError(f"{path}: env_config: {exc}") from None
-    return hp
+            raise ConfigError(f"{source}: env_config: {exc}") from None
 
 
 def _schedule(value: Any) -> Any:
@@ -168,8 +173,15 @@ def train(
     force: bool = False,
     progress_bar: bool = True,
     verbose: int = 0,
+    hyperparameters: Mapping[str, Any] | None = None,
+    after_eval: Callable[[int, float], bool] | None = None,
 ) -> dict[str, Any]:
-    """Train (or resume) one agent; returns the run summary also written to ``run_info.json``."""
+    """Train (or resume) one agent; returns the run summary also written to ``run_info.json``.
+
+    ``hyperparameters`` (already resolved, as ``load_hyperparameters`` returns them) replace the config
+    file; ``after_eval(num_timesteps, mean_validation_return)`` runs after every validation and stops
+    training by returning False (the sweep's pruning); the summary then says ``"stopped_early": true``.
+    """
     import torch
     from stable_baselines3.common.callbacks import CallbackList, EvalCallback
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
@@ -188,7 +200,11 @@ def train(
         if timesteps is not None:  # resume towards a new total
             hp["n_timesteps"] = int(timesteps)
     else:
-        hp = load_hyperparameters(algo, config_path)
+        if hyperparameters is not None:
+            check_hyperparameters(algo, hyperparameters, "hyperparameters")
+            hp = copy.deepcopy(dict(hyperparameters))
+        else:
+            hp = load_hyperparameters(algo, config_path)
         if timesteps is not None:
             hp["n_timesteps"] = int(timesteps)
         if n_envs is not None:
@@ -233,16 +249,26 @@ def train(
     else:
         model = cls(hp.get("policy", "MlpPolicy"), train_env, seed=seed, device="cpu", verbose=verbose,
                     tensorboard_log=str(run / "tensorboard"), **kwargs)  # fmt: skip
-        resolved = {"algo": algo, "seed": seed, "hyperparameters": hp, "config_file": str(config_path or
-                    default_config_path(algo)), "packages": _package_versions(),
+        source = None if hyperparameters is not None else str(config_path or default_config_path(algo))
+        resolved = {"algo": algo, "seed": seed, "hyperparameters": hp, "config_file": source,
+                    "packages": _package_versions(),
                     "validation": {"seed": VALIDATION_SEED, "episodes": eval_episodes}}  # fmt: skip
         (run / "config.yml").write_text(yaml.safe_dump({ENV_ID: hp}, sort_keys=False))
         (run / "run_info.json").write_text(json.dumps(resolved, indent=2))
 
     checkpoint_cb, save_checkpoint = make_checkpoint_callback(run, checkpoint_freq)
+    hook = None
+    if after_eval is not None:
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        class AfterEval(BaseCallback):
+            def _on_step(self) -> bool:
+                return bool(after_eval(self.num_timesteps, float(self.parent.last_mean_reward)))
+
+        hook = AfterEval()
     eval_cb = EvalCallback(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(1, eval_freq // n),
                            best_model_save_path=str(run), log_path=str(run / "evaluations"), deterministic=True,
-                           verbose=0)  # fmt: skip
+                           callback_after_eval=hook, verbose=0)  # fmt: skip
     remaining = n_steps_total - model.num_timesteps
     start = time.perf_counter()
     interrupted = False
@@ -253,6 +279,7 @@ def train(
     except KeyboardInterrupt:
         interrupted = True
     save_checkpoint(model, run)
+    stopped_early = model.num_timesteps < n_steps_total and not interrupted
     if not interrupted and not np.isfinite(eval_cb.best_mean_reward):  # a budget below eval_freq: validate once
         from stable_baselines3.common.evaluation import evaluate_policy
         from stable_baselines3.common.vec_env import sync_envs_normalization
@@ -267,9 +294,9 @@ def train(
             _atomic_save(model.get_vec_normalize_env().save, run / "vecnormalize.pkl")
     elapsed = time.perf_counter() - start
     summary = json.loads((run / "run_info.json").read_text())
+    best = float(eval_cb.best_mean_reward) if eval_cb.best_mean_reward > -np.inf else None
     summary.update({"num_timesteps": int(model.num_timesteps), "wall_seconds": elapsed, "interrupted": interrupted,
-                    "best_validation_return": float(eval_cb.best_mean_reward) if eval_cb.best_mean_reward > -np.inf
-                    else None})  # fmt: skip
+                    "stopped_early": stopped_early, "best_validation_return": best})  # fmt: skip
     (run / "run_info.json").write_text(json.dumps(summary, indent=2))
     summary["run_dir"] = str(run)
     return summary
