@@ -23,6 +23,7 @@ while [ $# -gt 0 ]; do
     *) echo "postgres.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
+DIR=$(realpath -m "$DIR")
 PASSWORD=${OPTUNA_DB_PASSWORD:-optuna}
 case "$PASSWORD" in *[!A-Za-z0-9._~-]*) echo "postgres.sh: OPTUNA_DB_PASSWORD: use letters, digits and . _ ~ - only (it goes into a URL)" >&2; exit 2 ;; esac
 
@@ -43,7 +44,7 @@ fi
 
 # The server refuses to run as root: as root, run it as the package's postgres user.
 if [ "$(id -u)" -eq 0 ]; then
-  as_db() { runuser -u postgres -- "$@"; }
+  as_db() { (cd / && runuser -u postgres -- "$@"); }  # from /: the caller's folder may be closed to postgres
 else
   as_db() { "$@"; }
 fi
