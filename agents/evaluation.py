@@ -125,6 +125,33 @@ class TrainedPolicy:
         return self.model.predict(obs, deterministic=True)
 
 
+@dataclass(frozen=True)
+class SeedSet:
+    """The runs of one config over several training seeds (``train.py --seeds``): one policy in the
+    report, its interval taken across the training seeds."""
+
+    members: tuple[tuple[int, TrainedPolicy], ...]
+
+
+def _seed_set(folder: Path, obs_dim: int) -> tuple[str, SeedSet] | None:
+    """(label, set) when ``folder`` holds a seed set, else None."""
+    from .multi_seed import member_dir, read_manifest
+
+    try:
+        manifest = read_manifest(folder)
+    except ValueError as exc:
+        raise EvaluationError(str(exc)) from None
+    if manifest is None:
+        return None
+    members = []
+    for seed in manifest["seeds"]:
+        run = member_dir(folder, int(seed))
+        if not any((run / n).exists() for n in ("best_model.zip", "final_model.zip")):
+            raise EvaluationError(f"seed set {folder}: seed {seed} has no trained model in {run}")
+        members.append((int(seed), TrainedPolicy(run, obs_dim)))
+    return f"{manifest['algo']}:{folder.name}", SeedSet(tuple(members))
+
+
 def newest_runs(root: Path = Path("runs")) -> list[Path]:
     """The newest run folder of each algorithm under ``root`` that holds a model."""
     best: dict[str, tuple[float, Path]] = {}
@@ -143,7 +170,7 @@ def newest_runs(root: Path = Path("runs")) -> list[Path]:
 
 
 def resolve_policies(names: Sequence[str] | None) -> list[tuple[str, Any, dict[str, Any]]]:
-    """(label, policy, env config) for each name: a baseline name or a run folder path."""
+    """(label, policy, env config) for each name: a baseline name, a run folder or a seed-set folder."""
     if not names:
         names = [*baseline_names(), *(str(p) for p in newest_runs())]
     out = []
@@ -153,6 +180,10 @@ def resolve_policies(names: Sequence[str] | None) -> list[tuple[str, Any, dict[s
             out.append((name, c, env_config_for(c)))
         elif Path(name).is_dir():
             obs_dim = MRQuarterCarVectorEnv(1).single_observation_space.shape[0]
+            found = _seed_set(Path(name), obs_dim)
+            if found is not None:
+                out.append((found[0], found[1], {}))
+                continue
             p = TrainedPolicy(Path(name), obs_dim)
             out.append((p.name, p, {}))
         elif name.endswith(".zip") or "/" in name:
@@ -211,24 +242,62 @@ def _ci95(values: np.ndarray) -> float:
 
 
 def summarise(rows: list[dict[str, Any]]) -> dict[tuple[str, str], dict[str, tuple[float, float]]]:
-    """(policy, scenario) → metric → (mean, 95 % half-width)."""
+    """(policy, scenario) → metric → (mean, 95 % half-width). For a seed set each training seed's
+    mean over the evaluation seeds is one sample: the interval is across training seeds."""
     groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
     for r in rows:
         groups.setdefault((r["policy"], r["scenario"]), []).append(r)
     out = {}
     for key, rs in groups.items():
-        out[key] = {m: (float(np.mean([r[m] for r in rs])), _ci95(np.array([r[m] for r in rs])))
-                    for m, _, _ in REPORT_METRICS}  # fmt: skip
+        out[key] = {m: (float(np.mean(v)), _ci95(v)) for m in (m for m, _, _ in REPORT_METRICS)
+                    for v in [_samples(rs, m)]}  # fmt: skip
     return out
+
+
+def _samples(rows: list[dict[str, Any]], metric: str) -> np.ndarray:
+    if rows[0].get("train_seed") is None:
+        return np.array([r[metric] for r in rows])
+    by_seed: dict[int, list[float]] = {}
+    for r in rows:
+        by_seed.setdefault(r["train_seed"], []).append(r[metric])
+    return np.array([np.mean(v) for v in by_seed.values()])
+
+
+def seed_set_lines(rows: list[dict[str, Any]], scenarios: list[str]) -> list[str]:
+    """The report section on seed sets: each training seed's means, then mean, standard deviation and
+    95 % interval across seeds (over the ISO scenarios when the suite has them, else all)."""
+    sets = list(dict.fromkeys(r["policy"] for r in rows if r.get("train_seed") is not None))
+    if not sets:
+        return []
+    iso = [sc for sc in scenarios if sc.startswith(ISO_PREFIX)] or scenarios
+    over = "the ISO 8608 scenarios" if iso != scenarios else "all scenarios"
+    lines = ["## Across training seeds", "", f"Each training seed's mean over {over} and the evaluation seeds; below, "
+             "the mean, standard deviation and 95 % t-interval across the training seeds.", ""]  # fmt: skip
+    for p in sets:
+        lines += [f"### {p}", "", "| training seed | " + " | ".join(label for _, label, _ in REPORT_METRICS) + " |",
+                  "|---|" + "---|" * len(REPORT_METRICS)]  # fmt: skip
+        mine = [r for r in rows if r["policy"] == p and r["scenario"] in iso]
+        seeds = sorted({r["train_seed"] for r in mine})
+        per_seed = {m: [float(np.mean([r[m] for r in mine if r["train_seed"] == s])) for s in seeds]
+                    for m, _, _ in REPORT_METRICS}  # fmt: skip
+        for i, seed in enumerate(seeds):
+            lines.append(f"| {seed} | " + " | ".join(f"{per_seed[m][i]:.4g}" for m, _, _ in REPORT_METRICS) + " |")
+        spread = []
+        for m, _, _ in REPORT_METRICS:
+            v = np.array(per_seed[m])
+            sd = float(np.std(v, ddof=1)) if len(v) > 1 else 0.0
+            spread.append(f"{np.mean(v):.4g} ± {_ci95(v):.2g} (sd {sd:.2g})")
+        lines += [f"| **mean of {len(seeds)}** | " + " | ".join(spread) + " |", ""]
+    return lines
 
 
 def write_report(rows: list[dict[str, Any]], policies: list[str], scenarios: list[str], path: Path,
                  command: str) -> None:  # fmt: skip
     s = summarise(rows)
     lines = ["# MRQuarterCar-v0 benchmark", "", f"Command: `{command}`", "",
-             "Mean ± 95 % interval over the evaluation seeds; in brackets the change against the passive car "
-             "(for the return, + is better; for the costs, − is better); best per column in **bold** (highest "
-             "return, lowest cost).", ""]  # fmt: skip
+             "Mean ± 95 % interval over the evaluation seeds (for a seed set: across its training seeds); in "
+             "brackets the change against the passive car (for the return, + is better; for the costs, − is "
+             "better); best per column in **bold** (highest return, lowest cost).", ""]  # fmt: skip
     for sc in scenarios:
         lines += [f"## {sc}", "", "| policy | " + " | ".join(label for _, label, _ in REPORT_METRICS) + " |",
                   "|---|" + "---|" * len(REPORT_METRICS)]  # fmt: skip
@@ -248,6 +317,7 @@ def write_report(rows: list[dict[str, Any]], policies: list[str], scenarios: lis
                 cells.append(f"**{cell}**" if best[m] == p else cell)
             lines.append(f"| {p} | " + " | ".join(cells) + " |")
         lines.append("")
+    lines += seed_set_lines(rows, scenarios)
     iso = [sc for sc in scenarios if sc.startswith(ISO_PREFIX)]
     if iso:
         lines += ["## Ranking over the ISO 8608 scenarios", "",
@@ -349,9 +419,16 @@ def evaluate(policies: Sequence[str] | None, suite_path: str | Path, seeds: int 
     rows: list[dict[str, Any]] = []
     histories = {}
     for label, policy, cfg in tqdm(resolved, desc="policies", disable=not progress):
-        r, h = run_policy(policy, cfg, suite)
-        rows += [{"policy": label, **x} for x in r]
-        histories[label] = h
+        if isinstance(policy, SeedSet):
+            for k, (seed, member) in enumerate(policy.members):
+                r, h = run_policy(member, cfg, suite)
+                rows += [{"policy": label, **x, "train_seed": seed} for x in r]
+                if k == 0:  # the time-history plots show the first seed
+                    histories[f"{label} (seed {seed})"] = h
+        else:
+            r, h = run_policy(policy, cfg, suite)
+            rows += [{"policy": label, **x, "train_seed": None} for x in r]
+            histories[label] = h
     curve = constant_voltage_curve(suite) if any(s.startswith(ISO_PREFIX) for s in suite.scenarios) else []
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))

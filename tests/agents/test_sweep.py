@@ -70,9 +70,9 @@ def test_search_space_errors_name_the_key(tmp_path):
                          ("params: {gamma: {choices: []}}", "params.gamma.choices must be a non-empty list"),
                          ("params: {gamma: {low: 0.9, high: 1, stepp: 2}}", "unknown key(s) ['stepp']"),
                          ("params: {gamma: {choices: [0.9]}}\ntrail: {}", "unknown key(s) ['trail']"),
-                         ("params: {gamma: {choices: [0.9]}}\nmedian_pruner: {n_warmup: 3}", "['n_warmup']")):  # fmt: skip
+                         ("params: {gamma: {choices: [0.9]}}\nmedian_pruner: {n_warm: 3}", "['n_warm']")):  # fmt: skip
         path.write_text("MRQuarterCar-v0:\n  " + body.replace("\n", "\n  ") + "\n")
-        with pytest.raises(SweepError, match=None) as info:
+        with pytest.raises(SweepError) as info:
             load_search_space("ppo", path)
         assert needle in str(info.value) and str(path) in str(info.value)
 
@@ -122,7 +122,7 @@ def run_two_workers(tiny, storage, n_trials=4):
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
              for k in range(2)]  # fmt: skip
     for p in procs:
-        out, err = p.communicate(timeout=600)
+        _, err = p.communicate(timeout=600)
         assert p.returncode == 0, err
     study = load(storage, name)
     trials = study.trials
