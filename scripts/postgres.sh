@@ -64,6 +64,8 @@ case "$cmd" in
           [ -z "$ALLOW" ] || echo "host all all $ALLOW scram-sha-256"
         } | as_db tee "$DIR/pg_hba.conf" >/dev/null
         fresh=1
+      else
+        echo "postgres.sh: starting the existing cluster in $DIR (its password and --allow were set when it was made)" >&2
       fi
       as_db "$BIN/pg_ctl" -D "$DIR" -l "$DIR/server.log" -w -s \
         -o "-c listen_addresses='$LISTEN' -p $PORT -k '$DIR'" start >&2
@@ -71,6 +73,8 @@ case "$cmd" in
         as_db "$BIN/psql" -q -h "$DIR" -p "$PORT" -U postgres -d postgres -v ON_ERROR_STOP=1 \
           -c "CREATE ROLE optuna LOGIN PASSWORD '$PASSWORD'" -c "CREATE DATABASE optuna OWNER optuna" >&2
       fi
+    else
+      echo "postgres.sh: already running in $DIR" >&2
     fi
     host=127.0.0.1
     case "$LISTEN" in 127.0.0.1|localhost) ;; *) host=$(hostname) ;; esac
