@@ -162,11 +162,12 @@ def test_a_killed_worker_leaves_the_study_usable_and_its_trial_is_retried(tiny):
     try:
         deadline = time.monotonic() + 300
         running = []
-        while not running:  # wait for the worker's first trial to be under way, then kill it
+        while not running:  # wait for the worker's first trial to be under way (parameters drawn), then kill it
             assert first.poll() is None and time.monotonic() < deadline
             if (tiny / "study.db").exists():
                 try:
-                    running = [t for t in load(storage, "ppo-sweep").trials if t.state.name == "RUNNING"]
+                    running = [t for t in load(storage, "ppo-sweep").trials
+                               if t.state.name == "RUNNING" and len(t.params) == 3]  # fmt: skip
                 except Exception:  # the study is still being created
                     running = []
             time.sleep(0.05)
@@ -184,7 +185,8 @@ def test_a_killed_worker_leaves_the_study_usable_and_its_trial_is_retried(tiny):
     trials = load(storage, "ppo-sweep").trials
     assert trials[killed.number].state.name == "FAIL"
     retry = [t for t in trials if t.system_attrs.get("failed_trial") == killed.number]
-    assert len(retry) == 1 and retry[0].state.name == "COMPLETE" and retry[0].params == killed.params
+    assert len(retry) == 1 and retry[0].state.name == "COMPLETE"
+    assert retry[0].params == killed.params == trials[killed.number].params
     assert sum(t.state.name == "COMPLETE" for t in trials) == 3
     assert (tiny / "w1" / "ppo-sweep" / f"trial_{killed.number:04d}").is_dir()  # the killed trial's files kept
     rows = list(csv.DictReader((tiny / "w2" / "ppo-sweep" / "trials.csv").open()))
