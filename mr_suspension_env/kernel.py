@@ -22,9 +22,14 @@ constant over the control interval (zero-order hold), so U(τ) = v + (U₀ − v
 No state is ever clipped; a non-finite state is reported to the caller, which raises.
 
 Loops. Few cars (``simulate``, the single env) go one car at a time with the state in registers
-(``_rollout_car``); batches go by blocks of cars, four at a time with their substeps interleaved
-(``_advance4``, generated from ``_substep`` by scripts/gen_kernel_lanes.py), on all cores. Both run
-the same floating-point operations, so a car's trajectory is bit-identical either way (tested).
+(``_rollout_car``). Batches go by blocks of cars on all cores: MR cars in structure-of-arrays form
+(``_rollout_soa``: each RK4 stage is one loop over 256 cars that compiles to SIMD instructions — hence
+the branch-free ``_exp_small`` instead of a call to exp — with the rare cars whose z map leaves the
+β+γ branch finished one at a time); passive cars four at a time with their substeps interleaved
+(``_advance4``, generated from ``_substep`` by scripts/gen_kernel_lanes.py). All paths run the same
+floating-point operations, so a car's trajectory is bit-identical either way (tested).
+Every function uses numba's ``error_model="numpy"``: a float division by zero gives inf or nan (which
+the finiteness check reports) instead of a per-division test that keeps loops from vectorising.
 """
 
 from __future__ import annotations
@@ -55,20 +60,53 @@ N_OUT = len(OUTPUT_NAMES)
 OUTPUT_INDEX = {name: i for i, name in enumerate(OUTPUT_NAMES)}  # column of each output
 
 
-@njit(cache=True, inline="always")
+# e^y by Cody-Waite reduction, y = k·ln 2 + r with |r| ≤ ln 2 / 2, a degree-13 Taylor polynomial of e^r
+# (truncation < 1e-17) and 2^k built from k's bits: no library call and no branch, so the loop over a
+# block's cars compiles to SIMD instructions (a call to exp would keep it scalar). Within 2 ulp of exp.
+_LN2_HI = 6.93147180369123816490e-01  # ln 2 split so that k·_LN2_HI is exact for k < 2^11
+_LN2_LO = 1.90821492927058770002e-10
+_INV_LN2 = 1.4426950408889634
+_EXP_Y_MAX = 40.0  # the callers need e^y only up to y = 40 (tanh(20) = 1 in double precision)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _exp_small(y: float) -> float:
+    """e^y for 0 ≤ y ≤ 40."""
+    k = int(y * _INV_LN2 + 0.5)
+    r = (y - k * _LN2_HI) - k * _LN2_LO
+    q = 1.0 / 6227020800.0
+    q = q * r + 1.0 / 479001600.0
+    q = q * r + 1.0 / 39916800.0
+    q = q * r + 1.0 / 3628800.0
+    q = q * r + 1.0 / 362880.0
+    q = q * r + 1.0 / 40320.0
+    q = q * r + 1.0 / 5040.0
+    q = q * r + 1.0 / 720.0
+    q = q * r + 1.0 / 120.0
+    q = q * r + 1.0 / 24.0
+    q = q * r + 1.0 / 6.0
+    q = q * r + 0.5
+    q = q * r + 1.0
+    q = q * r + 1.0
+    scale = (2.0 if k & 1 else 1.0) * (4.0 if k & 2 else 1.0) * (16.0 if k & 4 else 1.0)
+    scale *= (256.0 if k & 8 else 1.0) * (65536.0 if k & 16 else 1.0) * (4294967296.0 if k & 32 else 1.0)
+    return q * scale
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _riccati_step(u: float, x: float) -> float:
     """tanh(x + atanh u) for x ≥ 0, with E = e^(2x): (u(E+1) + E − 1)/(E + 1 + u(E − 1)).
 
     The addition formula with tanh x = (E − 1)/(E + 1), folded into one division; for u > 1 the same
     expression is coth(x + acoth u), the solution above the fixed point. Absolute error ~1e-16.
+    Written as a select, not an early return, so that it vectorises.
     """
-    if x > 20.0:
-        return 1.0  # tanh(x) = 1 to double precision; also keeps e^(2x) from overflowing
-    e = math.exp(2.0 * x)
-    return (u * (e + 1.0) + e - 1.0) / (e + 1.0 + u * (e - 1.0))
+    e = _exp_small(min(2.0 * x, _EXP_Y_MAX))
+    t = (u * (e + 1.0) + e - 1.0) / (e + 1.0 + u * (e - 1.0))
+    return 1.0 if x > 20.0 else t  # tanh(x) = 1 to double precision beyond 20
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def bouc_wen_z(z0: float, ds: float, p) -> float:
     """z after an internal-stroke increment ``ds`` from ``z0`` (n = 2), exactly.
 
@@ -105,7 +143,7 @@ def bouc_wen_z(z0: float, ds: float, p) -> float:
     return sign * p[P_KPOS] * _riccati_step(z0 / p[P_KPOS], p[P_WPOS] * ds)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _coefficients(u, p):
     """(c0, c1, α, 1/(c0 + c1)) at filtered voltage U (eqs. 25–27)."""
     c0 = p[P_C0A] + p[P_C0B] * u
@@ -113,26 +151,35 @@ def _coefficients(u, p):
     return c0, c1, p[P_ALA] + p[P_ALB] * u, 1.0 / (c0 + c1)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _rates(xb, vb, xw, vw, y, z, coef, xr, p):
     """(a_B, a_W, ẏ, r, f_d) for one car: eqs. 20–23 (MR) or 20, 21, 29 (passive)."""
-    sws = xb - xw
     if p[P_KIND] == KIND_MR:
         c0, c1, alpha, inv = coef
-        yd = (alpha * z + c0 * vb + c1 * vw + p[P_K0] * (xb - y)) * inv
-        # The preload −k1·x0 of eq. 22 is constant and carried by the static equilibrium.
-        fd = c1 * (yd - vw) + p[P_K1] * sws
-        r = vb - yd
-    else:
-        yd = 0.0
-        r = 0.0
-        fd = p[P_C] * (vb - vw)
+        return _rates_mr(xb, vb, xw, vw, y, z, c0, c1, alpha, inv, xr, p[P_K0], p[P_K1], p[P_KS], p[P_KT],
+                         p[P_INV_MB], p[P_INV_MW])  # fmt: skip
+    sws = xb - xw
+    fd = p[P_C] * (vb - vw)
     ab = (-p[P_KS] * sws - fd) * p[P_INV_MB]
     aw = (p[P_KS] * sws + fd + p[P_KT] * (xr - xw)) * p[P_INV_MW]
+    return ab, aw, 0.0, 0.0, fd
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _rates_mr(xb, vb, xw, vw, y, z, c0, c1, alpha, inv, xr, k0, k1, ks, kt, inv_mb, inv_mw):
+    """The MR car's rates with every parameter a scalar argument: the structure-of-arrays loops hoist
+    the parameters out of the loop this way."""
+    sws = xb - xw
+    yd = (alpha * z + c0 * vb + c1 * vw + k0 * (xb - y)) * inv
+    # The preload −k1·x0 of eq. 22 is constant and carried by the static equilibrium.
+    fd = c1 * (yd - vw) + k1 * sws
+    r = vb - yd
+    ab = (-ks * sws - fd) * inv_mb
+    aw = (ks * sws + fd + kt * (xr - xw)) * inv_mw
     return ab, aw, yd, r, fd
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _record(o, xb, vb, ab, xw, vw, aw, fd, y, z, u, xr, p):
     """Write the output record (:data:`OUTPUT_NAMES`) of one car into ``o``."""
     o[0], o[1], o[2], o[3], o[4], o[5] = xb, vb, ab, xw, vw, aw
@@ -140,7 +187,7 @@ def _record(o, xb, vb, ab, xw, vw, aw, fd, y, z, u, xr, p):
     o[10], o[11], o[12] = y, z, u
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _substep(xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1, v, xrm, xr1, h, e_half, mr, p):
     """One RK4 substep of h on (x_B, v_B, x_W, v_W, y, s), z exact from the stroke map at every stage.
 
@@ -179,7 +226,7 @@ def _substep(xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1, v, xrm, xr1, h, e_half,
 # --- BEGIN GENERATED by scripts/gen_kernel_lanes.py: do not edit ---
 # fmt: off
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _substep4(xb_0, vb_0, xw_0, vw_0, y_0, z_0, u_0, ab1_0, aw1_0, yd1_0, r1_0, v_0, xrm_0, xr1_0, xb_1, vb_1, xw_1, vw_1, y_1, z_1, u_1, ab1_1, aw1_1, yd1_1, r1_1, v_1, xrm_1, xr1_1, xb_2, vb_2, xw_2, vw_2, y_2, z_2, u_2, ab1_2, aw1_2, yd1_2, r1_2, v_2, xrm_2, xr1_2, xb_3, vb_3, xw_3, vw_3, y_3, z_3, u_3, ab1_3, aw1_3, yd1_3, r1_3, v_3, xrm_3, xr1_3, h, e_half, mr, p):  # noqa: E501
     """Four cars' ``_substep``, statement by statement (generated)."""
     h2_0 = 0.5 * h
@@ -285,7 +332,7 @@ def _substep4(xb_0, vb_0, xw_0, vw_0, y_0, z_0, u_0, ab1_0, aw1_0, yd1_0, r1_0, 
     return (xb_0, vb_0, xw_0, vw_0, y_0, z_0, u_end_0, ab_0, aw_0, yd_0, r_0, fd_0), (xb_1, vb_1, xw_1, vw_1, y_1, z_1, u_end_1, ab_1, aw_1, yd_1, r_1, fd_1), (xb_2, vb_2, xw_2, vw_2, y_2, z_2, u_end_2, ab_2, aw_2, yd_2, r_2, fd_2), (xb_3, vb_3, xw_3, vw_3, y_3, z_3, u_end_3, ab_3, aw_3, yd_3, r_3, fd_3)  # noqa: E501
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _advance4(states, rates, fds, volts, road, offsets, i, c, kk, b, h, e_half, mr, p):
     """Advance cars i..i+3 (block slots c..c+3) one substep; b = 2·(substep index) (generated)."""
     res = _substep4(
@@ -380,7 +427,7 @@ def _advance4(states, rates, fds, volts, road, offsets, i, c, kk, b, h, e_half, 
 # --- END GENERATED ---
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _advance1(states, rates, fds, volts, road, offsets, i, c, kk, b, h, e_half, mr, p):
     """Advance car i (block slot c) one substep; b = 2·(substep index)."""
     base = offsets[i] + b
@@ -395,7 +442,7 @@ def _advance1(states, rates, fds, volts, road, offsets, i, c, kk, b, h, e_half, 
     fds[c] = fd
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _finish_interval(states, rates, fds, start, road, offsets, out, bad, i, c, kk, b, p):
     """End of a control interval for car i: flag it if non-finite (restoring its last finite state),
     else write its output record."""
@@ -410,7 +457,7 @@ def _finish_interval(states, rates, fds, start, road, offsets, out, bad, i, c, k
     _record(out[i, kk], xb, vb, ab, xw, vw, aw, fds[c], y, z, u, road[i, offsets[i] + b + 2], p)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _rollout_block(i0, i1, states, volts, road, offsets, h, m, p, out, bad):
     """Advance cars i0..i1−1 over all intervals; bad[i] = first non-finite interval of car i, or −1.
 
@@ -452,7 +499,190 @@ def _rollout_block(i0, i1, states, volts, road, offsets, h, m, p, out, bad):
                 c += 1
 
 
-@njit(cache=True)
+# --- blocks of many cars: structure of arrays -------------------------------------------------------
+# Rows of a block's scratch array W (one column per car). All of a block's data sit behind one
+# pointer, so the compiler can prove the loops over cars free of aliasing and emit SIMD code.
+(_XB, _VB, _XW, _VW, _Y, _Z, _U, _AB, _AW, _YD, _R, _FD, _XRM, _XR1, _V, _UM, _UE, _ZS, _DS, _RARE,
+ _SVB, _SVW, _SAB, _SAW, _SYD, _SR, _KVB, _KVW, _KAB, _KAW, _KYD, _KR) = range(32)  # fmt: skip
+_ROWS = 32
+_SOA_CARS = 256  # columns of W: a compile-time constant, so the compiler sees fixed row offsets
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _z_common(z0, ds, kpos, wpos):
+    """``bouc_wen_z`` where z and ds share a sign (the β+γ branch), and whether they do not (then
+    the caller calls ``bouc_wen_z``). Same operations as ``bouc_wen_z``'s last line: same bits."""
+    sign = math.copysign(1.0, ds)
+    zs = z0 * sign
+    return sign * kpos * _riccati_step(zs / kpos, wpos * (ds * sign)), zs < 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _soa_rates(xb, vb, xw, vw, y, z, u, xr, q):
+    """``_rates`` of an MR car at filtered voltage u, the parameters in the tuple q (``_rollout_soa``)."""
+    c0 = q[0] + q[1] * u
+    c1 = q[2] + q[3] * u
+    return _rates_mr(xb, vb, xw, vw, y, z, c0, c1, q[4] + q[5] * u, 1.0 / (c0 + c1), xr, q[6], q[7], q[8], q[9],
+                     q[10], q[11])  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _fix_z(W, nb, p):
+    """The cars whose stage z left the β+γ branch: the full stroke map, one car at a time."""
+    for c in range(nb):
+        if W[_RARE, c] != 0.0:
+            W[_ZS, c] = bouc_wen_z(W[_Z, c], W[_DS, c], p)
+
+
+@njit(cache=True, error_model="numpy")
+def _rollout_soa(i0, i1, states, volts, road, offsets, h, m, p, out, bad):
+    """``_rollout_block`` for MR cars with the cars in the innermost loops (SIMD): each RK4 stage is
+    one loop over the block's cars; a car whose z map needs the rare branch is finished by a scalar
+    loop after the stage. The same floating-point operations as ``_substep``: the same bits."""
+    W = np.empty((_ROWS, _SOA_CARS))
+    for c0 in range(i0, i1, _SOA_CARS):
+        _rollout_soa_chunk(c0, min(c0 + _SOA_CARS, i1), states, volts, road, offsets, h, m, p, out, bad, W)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _rollout_soa_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, W):
+    """``_rollout_soa`` on at most ``_SOA_CARS`` cars, with the scratch array W."""
+    nb = i1 - i0
+    e_half = math.exp(-p[P_SIGMA] * 0.5 * h)
+    h2 = 0.5 * h
+    h6 = h / 6.0
+    q = (p[P_C0A], p[P_C0B], p[P_C1A], p[P_C1B], p[P_ALA], p[P_ALB], p[P_K0], p[P_K1], p[P_KS], p[P_KT],
+         p[P_INV_MB], p[P_INV_MW])  # parameters hoisted out of the loops  # fmt: skip
+    kpos, wpos = p[P_KPOS], p[P_WPOS]
+    for c in range(nb):
+        i = i0 + c
+        bad[i] = -1
+        for k in range(N_STATE):
+            W[k, c] = states[i, k]
+    for c in range(nb):
+        u = W[_U, c]
+        ab, aw, yd, r, fd = _soa_rates(
+            W[_XB, c], W[_VB, c], W[_XW, c], W[_VW, c], W[_Y, c], W[_Z, c], u, road[i0 + c, offsets[i0 + c]], q
+        )
+        W[_AB, c], W[_AW, c], W[_YD, c], W[_R, c], W[_FD, c] = ab, aw, yd, r, fd
+    for kk in range(volts.shape[1]):
+        for j in range(m):
+            b = 2 * (kk * m + j)
+            for c in range(nb):
+                i = i0 + c
+                W[_XRM, c] = road[i, offsets[i] + b + 1]
+                W[_XR1, c] = road[i, offsets[i] + b + 2]
+                W[_V, c] = volts[i, kk]
+            for c in range(nb):  # stage 2's z
+                v = W[_V, c]
+                um = v + (W[_U, c] - v) * e_half
+                W[_UM, c] = um
+                W[_UE, c] = v + (um - v) * e_half
+                ds = h2 * W[_R, c]
+                zs, rare = _z_common(W[_Z, c], ds, kpos, wpos)
+                W[_ZS, c], W[_DS, c], W[_RARE, c] = zs, ds, 1.0 if rare else 0.0
+            _fix_z(W, nb, p)
+            for c in range(nb):  # stage 2's rates, stage 3's z
+                vb, vw, um = W[_VB, c], W[_VW, c], W[_UM, c]
+                vb2 = vb + h2 * W[_AB, c]
+                vw2 = vw + h2 * W[_AW, c]
+                ab2, aw2, yd2, r2, _ = _soa_rates(
+                    W[_XB, c] + h2 * vb,
+                    vb2,
+                    W[_XW, c] + h2 * vw,
+                    vw2,
+                    W[_Y, c] + h2 * W[_YD, c],
+                    W[_ZS, c],
+                    um,
+                    W[_XRM, c],
+                    q,
+                )
+                W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c], W[_SR, c] = vb2, vw2, ab2, aw2, yd2, r2
+                W[_KVB, c] = vb + 2.0 * vb2
+                W[_KVW, c] = vw + 2.0 * vw2
+                W[_KAB, c] = W[_AB, c] + 2.0 * ab2
+                W[_KAW, c] = W[_AW, c] + 2.0 * aw2
+                W[_KYD, c] = W[_YD, c] + 2.0 * yd2
+                W[_KR, c] = W[_R, c] + 2.0 * r2
+                ds = h2 * r2
+                zs, rare = _z_common(W[_Z, c], ds, kpos, wpos)
+                W[_ZS, c], W[_DS, c], W[_RARE, c] = zs, ds, 1.0 if rare else 0.0
+            _fix_z(W, nb, p)
+            for c in range(nb):  # stage 3's rates, stage 4's z
+                vb, vw, um = W[_VB, c], W[_VW, c], W[_UM, c]
+                vb3 = vb + h2 * W[_SAB, c]
+                vw3 = vw + h2 * W[_SAW, c]
+                ab3, aw3, yd3, r3, _ = _soa_rates(
+                    W[_XB, c] + h2 * W[_SVB, c],
+                    vb3,
+                    W[_XW, c] + h2 * W[_SVW, c],
+                    vw3,
+                    W[_Y, c] + h2 * W[_SYD, c],
+                    W[_ZS, c],
+                    um,
+                    W[_XRM, c],
+                    q,
+                )
+                W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c], W[_SR, c] = vb3, vw3, ab3, aw3, yd3, r3
+                W[_KVB, c] = W[_KVB, c] + 2.0 * vb3
+                W[_KVW, c] = W[_KVW, c] + 2.0 * vw3
+                W[_KAB, c] = W[_KAB, c] + 2.0 * ab3
+                W[_KAW, c] = W[_KAW, c] + 2.0 * aw3
+                W[_KYD, c] = W[_KYD, c] + 2.0 * yd3
+                W[_KR, c] = W[_KR, c] + 2.0 * r3
+                ds = h * r3
+                zs, rare = _z_common(W[_Z, c], ds, kpos, wpos)
+                W[_ZS, c], W[_DS, c], W[_RARE, c] = zs, ds, 1.0 if rare else 0.0
+            _fix_z(W, nb, p)
+            for c in range(nb):  # stage 4's rates, the new state, its z
+                vb, vw, ue = W[_VB, c], W[_VW, c], W[_UE, c]
+                vb4 = vb + h * W[_SAB, c]
+                vw4 = vw + h * W[_SAW, c]
+                ab4, aw4, yd4, r4, _ = _soa_rates(
+                    W[_XB, c] + h * W[_SVB, c],
+                    vb4,
+                    W[_XW, c] + h * W[_SVW, c],
+                    vw4,
+                    W[_Y, c] + h * W[_SYD, c],
+                    W[_ZS, c],
+                    ue,
+                    W[_XR1, c],
+                    q,
+                )
+                W[_XB, c] = W[_XB, c] + h6 * (W[_KVB, c] + vb4)
+                W[_XW, c] = W[_XW, c] + h6 * (W[_KVW, c] + vw4)
+                W[_VB, c] = vb + h6 * (W[_KAB, c] + ab4)
+                W[_VW, c] = vw + h6 * (W[_KAW, c] + aw4)
+                W[_Y, c] = W[_Y, c] + h6 * (W[_KYD, c] + yd4)
+                W[_U, c] = ue
+                ds = h6 * (W[_KR, c] + r4)
+                zs, rare = _z_common(W[_Z, c], ds, kpos, wpos)
+                W[_ZS, c], W[_DS, c], W[_RARE, c] = zs, ds, 1.0 if rare else 0.0
+            _fix_z(W, nb, p)
+            for c in range(nb):  # rates at the new state (first-same-as-last)
+                W[_Z, c] = W[_ZS, c]
+                ue = W[_U, c]
+                ab, aw, yd, r, fd = _soa_rates(
+                    W[_XB, c], W[_VB, c], W[_XW, c], W[_VW, c], W[_Y, c], W[_Z, c], ue, W[_XR1, c], q
+                )
+                W[_AB, c], W[_AW, c], W[_YD, c], W[_R, c], W[_FD, c] = ab, aw, yd, r, fd
+        for c in range(nb):  # end of the interval: keep the finite cars, flag the others
+            i = i0 + c
+            if bad[i] >= 0:
+                continue
+            ok = True
+            for k in (_XB, _VB, _XW, _VW, _Y, _Z, _AB, _AW):
+                ok = ok and math.isfinite(W[k, c])
+            if not ok:
+                bad[i] = kk  # states[i] still holds the interval's start: the last finite state
+                continue
+            for k in range(N_STATE):
+                states[i, k] = W[k, c]
+            _record(out[i, kk], W[_XB, c], W[_VB, c], W[_AB, c], W[_XW, c], W[_VW, c], W[_AW, c], W[_FD, c],
+                    W[_Y, c], W[_Z, c], W[_U, c], road[i, offsets[i] + 2 * (kk + 1) * m], p)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
 def _rollout_car(i, states, volts, road, offsets, h, m, p, out):
     """Advance car i over all intervals with its state in registers (the few-car path: one trajectory
     is a serial chain, so the lanes of ``_rollout_block`` cannot help it). Returns the first non-finite
@@ -478,17 +708,21 @@ def _rollout_car(i, states, volts, road, offsets, h, m, p, out):
     return -1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _rollout_serial(states, volts, road, offsets, h, m, p, out, bad):
     for i in range(states.shape[0]):
         bad[i] = _rollout_car(i, states, volts, road, offsets, h, m, p, out)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True)
 def _rollout_parallel(states, volts, road, offsets, h, m, p, out, bad, n_blocks):
     n = states.shape[0]
+    mr = p[P_KIND] == KIND_MR
     for b in prange(n_blocks):
-        _rollout_block(b * n // n_blocks, (b + 1) * n // n_blocks, states, volts, road, offsets, h, m, p, out, bad)
+        if mr:
+            _rollout_soa(b * n // n_blocks, (b + 1) * n // n_blocks, states, volts, road, offsets, h, m, p, out, bad)
+        else:
+            _rollout_block(b * n // n_blocks, (b + 1) * n // n_blocks, states, volts, road, offsets, h, m, p, out, bad)
 
 
 # Below this many cars the thread start-up of the parallel loop costs more than it saves.
@@ -540,7 +774,7 @@ def step_unchecked(states, volts, road, offsets, h, m, params, out, bad) -> None
         _rollout_serial(states, volts, road, offsets, float(h), int(m), params, out, bad)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def observe(states, road_now, p, out):
     """Output record (:data:`OUTPUT_NAMES`) of each car's current state, into ``out`` (N, 13)."""
     for i in range(states.shape[0]):

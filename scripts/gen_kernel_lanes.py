@@ -52,7 +52,7 @@ def generate(source: str) -> str:
     lines = _substep_body(source)
     args = ", ".join(f"{a}_{k}" for k in range(LANES) for a in ARGS)
     # Plain njit: numba's IR inlining rejects a function of this many arguments; LLVM inlines it anyway.
-    out = [BEGIN, "\n", "@njit(cache=True)\n",
+    out = [BEGIN, "\n", "@njit(cache=True, error_model=\"numpy\")\n",
            _long(f"def _substep4({args}, h, e_half, mr, p):"),
            '    """Four cars\' ``_substep``, statement by statement (generated)."""\n']  # fmt: skip
     ret = None
@@ -70,7 +70,7 @@ def generate(source: str) -> str:
             f"road[i + {k}, offsets[i + {k}] + b + 1]",
             f"road[i + {k}, offsets[i + {k}] + b + 2]",
         ]
-    out += ["\n\n", '@njit(cache=True, inline="always")\n',
+    out += ["\n\n", '@njit(cache=True, error_model="numpy", inline="always")\n',
             "def _advance4(states, rates, fds, volts, road, offsets, i, c, kk, b, h, e_half, mr, p):\n",
             '    """Advance cars i..i+3 (block slots c..c+3) one substep; b = 2·(substep index) (generated)."""\n',
             "    res = _substep4(\n"] + [f"        {r},\n" for r in reads]  # fmt: skip

@@ -124,3 +124,39 @@ def test_four_lane_batch_handles_remainders_and_a_bad_car():
         o1, _ = kernel.rollout(s1, np.full((1, k), 1.0), roads[i : i + 1], 0.005, m, car.packed)
         np.testing.assert_array_equal(o1[0], out[i])
     assert np.isfinite(states[2]).all()
+
+
+def test_structure_of_arrays_blocks_match_single_cars_and_flag_a_bad_car():
+    car = QuarterCar()
+    n, k, m = 300, 6, 2  # the parallel path: two blocks of 150 cars
+    rng = np.random.default_rng(5)
+    roads = np.stack([road_samples(ISO8608Road("E", 30.0, 1.0, seed=i), 0, 0.01, m, k) for i in range(n)])
+    roads[130, 9:] = np.nan  # car 130 goes non-finite in its third interval
+    volts = rng.choice([0.0, 2.0], (n, k))  # bang-bang: many stroke reversals, so the rare z branch runs
+    states = np.tile(car.initial_state(0.0), (n, 1))
+    out, bad = kernel.rollout(states, volts, roads, 0.005, m, car.packed)
+    assert np.nonzero(bad >= 0)[0].tolist() == [130] and bad[130] == 2
+    for i in (0, 129, 131, 299):
+        s1 = car.initial_state(0.0)[None, :]
+        o1, _ = kernel.rollout(s1, volts[i : i + 1], roads[i : i + 1], 0.005, m, car.packed)
+        np.testing.assert_array_equal(o1[0], out[i])
+        np.testing.assert_array_equal(s1[0], states[i])
+    s2 = car.initial_state(0.0)[None, :]  # the bad car keeps its state at the start of the failed interval
+    kernel.rollout(s2, volts[130:131, :2], roads[130:131], 0.005, m, car.packed)
+    np.testing.assert_array_equal(s2[0], states[130])
+
+
+def test_structure_of_arrays_chunks_a_block_longer_than_its_scratch():
+    car = QuarterCar()
+    n, k, m = kernel._SOA_CARS + 77, 3, 2
+    roads = np.stack([road_samples(ISO8608Road("C", 20.0, 1.0, seed=i % 7), 0, 0.01, m, k) for i in range(n)])
+    volts = np.random.default_rng(6).uniform(0, 2, (n, k))
+    a = np.tile(car.initial_state(0.5), (n, 1))
+    b = a.copy()
+    out_a, out_b = np.empty((n, k, kernel.N_OUT)), np.empty((n, k, kernel.N_OUT))
+    bad = np.empty(n, dtype=np.int64)
+    offsets = np.zeros(n, dtype=np.int64)
+    kernel._rollout_soa(0, n, a, volts, roads, offsets, 0.005, m, car.packed, out_a, bad)
+    kernel._rollout_block(0, n, b, volts, roads, offsets, 0.005, m, car.packed, out_b, bad)
+    np.testing.assert_array_equal(out_a, out_b)
+    np.testing.assert_array_equal(a, b)
