@@ -18,7 +18,7 @@ from . import kernel
 from .metrics import wk_sos
 from .params import MRDamperParams, PassiveDamperParams, VehicleParams
 from .quarter_car import QuarterCar
-from .roads import HarmonicRoad, Road, RoadSampler, StepRoad, make_road
+from .roads import HarmonicRoad, Road, RoadSampler, StepRoad, fill_samples, make_road
 
 _K = kernel.OUTPUT_INDEX
 
@@ -173,18 +173,18 @@ class CarBatch:
     def reset_cars(self, idx: Sequence[int] | np.ndarray, roads: Sequence[Road], voltage: float) -> None:
         """Put cars ``idx`` at rest at equilibrium on their new roads, with U = ``voltage``."""
         v0 = voltage if self.car.damper == "mr" else 0.0
+        idx = np.asarray(idx, dtype=np.int64)
         for i, road in zip(idx, roads, strict=True):
             self.roads[i] = road
-            self.states[i] = self.car.initial_state(v0)
-            self.road_buf[i] = road.samples(0.0, 0.5 * self.h, self.buf_len)
-            self.buf_t0[i] = 0.0
-            self.offsets[i] = 0
-            self.steps[i] = 0
-            if self.wk:
-                self.wk_zi[:, i, :] = 0.0
-                self.a_weighted[i] = 0.0
-            self._refill_due[i] = False
-        idx = np.asarray(idx, dtype=np.int64)
+        fill_samples(roads, idx, 0.5 * self.h, self.road_buf)  # the sampler's roads in one parallel call
+        self.states[idx] = self.car.initial_state(v0)
+        self.buf_t0[idx] = 0.0
+        self.offsets[idx] = 0
+        self.steps[idx] = 0
+        if self.wk:
+            self.wk_zi[:, idx, :] = 0.0
+            self.a_weighted[idx] = 0.0
+        self._refill_due[idx] = False
         fresh = np.empty((idx.size, kernel.N_OUT))
         self.record[idx, 0] = kernel.observe(self.states[idx], self.road_buf[idx, 0], self.params, fresh)
         _observe_into(self.record, self.road_buf, self.offsets, idx, self._record_cols, self._road_obs, self.preview,

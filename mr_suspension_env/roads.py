@@ -6,11 +6,12 @@ Roads are frozen dataclasses; random ones build their profile once from their se
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 from scipy import signal
 from scipy.interpolate import CubicSpline
 
@@ -44,6 +45,30 @@ class Road:
     def samples(self, t0: float, dt: float, n: int) -> np.ndarray:
         """Heights at t0, t0 + dt, …, t0 + (n−1)·dt (roads with a faster path override this)."""
         return self.position(t0 + np.arange(n) * dt)
+
+
+def fill_samples(roads: Sequence[Road], rows: Sequence[int], dt: float, out: np.ndarray) -> None:
+    """``out[rows[k]] = roads[k].samples(0, dt, out.shape[1])`` for every k, with the same bits; the
+    training sampler's roads (a bank road, maybe with a bump on it) are interpolated in one parallel
+    call instead of one call per road."""
+    n = out.shape[1]
+    bank: dict[float, list[tuple[int, ISO8608BankRoad]]] = {}
+    rest: list[tuple[int, Road]] = []
+    for row, road in zip(rows, roads, strict=True):
+        head, tail = (road.parts[0], road.parts[1:]) if isinstance(road, CompositeRoad) else (road, ())
+        if isinstance(head, ISO8608BankRoad) and _one_turn(head.speed * dt, n):
+            bank.setdefault(head.waviness, []).append((int(row), head))
+            rest += [(int(row), part) for part in tail]  # added below: (0 + bank) + part, as samples() sums
+        else:
+            out[row] = road.samples(0.0, dt, n)
+    for waviness, group in bank.items():
+        height, slope = unit_profile_bank(waviness)
+        fill = _bank_rows if len(group) >= PARALLEL_MIN_ROADS else _bank_rows_serial
+        fill(height, slope, BANK_SPACING, np.array([r.offset + 0.0 for _, r in group]),
+                   np.array([r.speed * dt for _, r in group]), np.array([math.sqrt(r.level) for _, r in group]),
+                   np.array([row for row, _ in group], dtype=np.int64), out)  # fmt: skip
+    for row, part in rest:
+        out[row] += part.samples(0.0, dt, n)
 
 
 @dataclass(frozen=True)
@@ -189,20 +214,19 @@ def unit_profile_bank(waviness: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
     return height, slope
 
 
-@njit(cache=True)
-def _hermite(height, slope, dx, d0, dd, n, derivative):
+@njit(cache=True, error_model="numpy", inline="always")
+def _hermite_into(height, slope, dx, d0, dd, out, derivative):
     """Cubic Hermite interpolation (C¹, exact slopes) of a periodic gridded profile at distances
-    d0, d0 + dd, …, d0 + (n−1)·dd; its derivative along d instead when ``derivative``."""
+    d0, d0 + dd, …, d0 + (len(out)−1)·dd, into ``out``; its derivative along d instead when
+    ``derivative``. The samples may wrap round the profile once (``_hermite_checked`` splits longer runs)."""
     m = height.size
     g0 = (d0 % (m * dx)) / dx  # position in grid units, wrapped once
     dg = dd / dx
-    out = np.empty(n)
-    for k in range(n):
+    for k in range(out.size):
         g = g0 + k * dg
         j = int(g)
         u = g - j
-        while j >= m:  # an episode's travel is far shorter than the bank: at most one wrap, no modulo
-            j -= m
+        j = j - m if j >= m else j
         j1 = j + 1 if j + 1 < m else 0
         u2 = u * u
         if derivative:
@@ -212,7 +236,56 @@ def _hermite(height, slope, dx, d0, dd, n, derivative):
             u3 = u2 * u
             out[k] = ((2 * u3 - 3 * u2 + 1) * height[j] + (u3 - 2 * u2 + u) * dx * slope[j]
                       + (-2 * u3 + 3 * u2) * height[j1] + (u3 - u2) * dx * slope[j1])  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def _hermite(height, slope, dx, d0, dd, n, derivative):
+    out = np.empty(n)
+    _hermite_into(height, slope, dx, d0, dd, out, derivative)
     return out
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _bank_row(height, slope, dx, d0, dd, scale, row):
+    """A bank road's samples from d0 every dd, relative to the first and scaled: the body of
+    ``ISO8608BankRoad.samples(0, ...)``, with the same operations."""
+    _hermite_into(height, slope, dx, d0, dd, row, False)
+    first = row[0]
+    for k in range(row.size):
+        row[k] = (row[k] - first) * scale
+
+
+@njit(cache=True, error_model="numpy", parallel=True)
+def _bank_rows(height, slope, dx, d0, dd, scale, rows, out):
+    """Rows ``rows`` of ``out`` for many bank roads (parameters per road in d0, dd, scale), on all cores."""
+    for q in prange(rows.size):
+        _bank_row(height, slope, dx, d0[q], dd[q], scale[q], out[rows[q]])
+
+
+@njit(cache=True, error_model="numpy")
+def _bank_rows_serial(height, slope, dx, d0, dd, scale, rows, out):
+    """``_bank_rows`` on the calling thread: few roads do not repay the thread start-up, and a process
+    that never starts numba's threads stays safe to fork (gymnasium's async vector env forks)."""
+    for q in range(rows.size):
+        _bank_row(height, slope, dx, d0[q], dd[q], scale[q], out[rows[q]])
+
+
+PARALLEL_MIN_ROADS = 64
+
+
+def _one_turn(dd: float, n: int) -> bool:
+    """Whether n samples dd m apart stay within one turn of the bank (one wrap at most)."""
+    return dd * (n - 1) < BANK_POINTS * BANK_SPACING
+
+
+def _hermite_checked(height, slope, dx, d0, dd, n, derivative):
+    """``_hermite``, in pieces when the samples run more than once round the bank (a very long road:
+    the profile then repeats)."""
+    if _one_turn(dd, n):
+        return _hermite(height, slope, dx, d0, dd, n, derivative)
+    per = max(1, int(height.size * dx / dd))  # samples within one turn
+    return np.concatenate([_hermite(height, slope, dx, d0 + k0 * dd, dd, min(per, n - k0), derivative)
+                           for k0 in range(0, n, per)])  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -242,10 +315,11 @@ class ISO8608BankRoad(Road):
 
     def _grid(self, d0: float, dd: float, n: int, derivative: bool) -> np.ndarray:
         height, slope = unit_profile_bank(self.waviness)
-        x = _hermite(height, slope, BANK_SPACING, self.offset + d0, dd, n, derivative)
-        if not derivative:
-            x -= _hermite(height, slope, BANK_SPACING, self.offset, 0.0, 1, False)[0]
-        return math.sqrt(self.level) * x
+        x = _hermite_checked(height, slope, BANK_SPACING, self.offset + d0, dd, n, derivative)
+        if not derivative:  # relative to H(offset): that is x[0] itself when the grid starts there
+            x -= x[0] if d0 == 0.0 else _hermite(height, slope, BANK_SPACING, self.offset, 0.0, 1, False)[0]
+        x *= math.sqrt(self.level)
+        return x
 
     def _at(self, t: np.ndarray, derivative: bool) -> np.ndarray:
         t = np.asarray(t, dtype=float)

@@ -142,3 +142,34 @@ def test_bad_sampler_input():
 def test_every_road_drives_the_simulator(road):
     r = simulate(road, QuarterCar(), 1.0, 3.0, 0.01)
     assert np.isfinite(r.a_body).all() and np.abs(r.sws).max() > 0
+
+
+@pytest.mark.parametrize("n_roads", [3, 100])  # the serial and the parallel fill
+def test_filling_many_roads_at_once_gives_the_bits_of_each_roads_samples(n_roads):
+    from mr_suspension_env.roads import HarmonicRoad, ISO8608BankRoad, fill_samples
+
+    sampler = RoadSampler(bump_probability=0.5)
+    rng = np.random.default_rng(3)
+    roads = [sampler.sample(rng) for _ in range(n_roads)]
+    roads[1] = HarmonicRoad(0.1, 1.0)  # not a bank road: filled one by one
+    roads[-1] = ISO8608BankRoad("E", 40.0, 12.0, waviness=2.5)  # another profile bank
+    roads[0] = CompositeRoad((ISO8608BankRoad("D", 15.0, 99.0), BumpRoad(0.05, 2.0, 15.0, 3.0)))
+    out = np.full((n_roads + 2, 4001), np.nan)
+    rows = np.arange(n_roads) + 1
+    fill_samples(roads, rows, 0.0025, out)
+    for row, road in zip(rows, roads, strict=True):
+        np.testing.assert_array_equal(out[row], road.samples(0.0, 0.0025, 4001))
+    assert np.isnan(out[0]).all() and np.isnan(out[-1]).all()  # other rows untouched
+
+
+def test_a_bank_road_longer_than_the_bank_repeats_it():
+    from mr_suspension_env.roads import BANK_POINTS, BANK_SPACING, ISO8608BankRoad
+
+    bank = BANK_POINTS * BANK_SPACING
+    road = ISO8608BankRoad("C", 50.0, 0.0)
+    dt = 1.0
+    n = int(2.5 * bank / (50.0 * dt))
+    x = road.samples(0.0, dt, n)
+    per = int(bank / (50.0 * dt))
+    assert np.isfinite(x).all()
+    np.testing.assert_allclose(x[per + 5], road.samples((per + 5) * dt, dt, 1)[0], atol=1e-12)
