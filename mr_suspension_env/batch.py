@@ -239,7 +239,7 @@ _NO_CARS = np.zeros(0, dtype=np.int64)
 _A_BODY, _SWS, _DTL = _K["a_body"], _K["sws"], _K["dtl"]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _observe_into(record, road_buf, offsets, idx, record_cols, road_obs, preview, two_m, obs):
     """Observation rows ``idx`` from the records and the road buffer (layout of ``_build_observation_layout``)."""
     for i in idx:
@@ -255,7 +255,7 @@ def _observe_into(record, road_buf, offsets, idx, record_cols, road_obs, preview
             c += 1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _finish_step(record, road_buf, offsets, steps, bad, two_m, record_cols, road_obs, preview, buf_len, weights,
                  scales, a_weighted, use_weighted, obs, terms, reward, refill_due):  # fmt: skip
     """After a kernel step: move each car's road window on, write observations, reward terms and rewards,

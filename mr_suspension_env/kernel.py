@@ -107,6 +107,52 @@ def _riccati_step(u: float, x: float) -> float:
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _log_ge1(x: float) -> float:
+    """ln x for 1 ≤ x < 2^64, branch-free like ``_exp_small``: x = 2^e·f with f in (√½, √2] by exact
+    halvings, then ln f = 2·atanh((f−1)/(f+1)) by its series (|t| ≤ 0.172). Within 1 ulp of log."""
+    e = 0.0
+    for big, k in ((4294967296.0, 32.0), (65536.0, 16.0), (256.0, 8.0), (16.0, 4.0), (4.0, 2.0), (2.0, 1.0)):
+        over = x >= big
+        x = x / big if over else x
+        e = e + k if over else e
+    over = x > 1.4142135623730951
+    x = 0.5 * x if over else x
+    e = e + 1.0 if over else e
+    t = (x - 1.0) / (x + 1.0)
+    return e * _LN2_HI + (e * _LN2_LO + 2.0 * t * _atanh_series(t * t))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _atanh_series(t2: float) -> float:
+    """(atanh t)/t = Σ t^(2j)/(2j + 1), j ≤ 10, for t² = t2 ≤ 0.03 (truncation < 1e-17)."""
+    q = 1.0 / 21.0
+    for d in (19.0, 17.0, 15.0, 13.0, 11.0, 9.0, 7.0, 5.0, 3.0):
+        q = q * t2 + 1.0 / d
+    return q * t2 + 1.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _atanh_unit(a: float) -> float:
+    """atanh a for 0 ≤ a < 1, branch-free: the series near 0, ½·ln((1 + a)/(1 − a)) beyond (4 ulp)."""
+    near = a * _atanh_series(a * a)
+    far = 0.5 * _log_ge1(max((1.0 + a) / (1.0 - a), 1.0))
+    return near if a < 0.17 else far
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _z_against(z0, ds, sign, k, w, kpos, wpos):
+    """``bouc_wen_z`` for z0 < 0 ≤ ds (signs folded in) when β > γ: z rises towards 0 on the b₋ branch,
+    k·tanh(w·ds + atanh(z0/k)), and past 0 goes on along the b₊ branch from z = 0. Branch-free (both
+    outcomes computed, one kept) so that the rare-lane loop of ``_fix_z`` vectorises."""
+    u = z0 / k
+    e = _exp_small(min(2.0 * w * ds, _EXP_Y_MAX))
+    stay = sign * k * (u * (e + 1.0) + e - 1.0) / (e + 1.0 + u * (e - 1.0))
+    s0 = _atanh_unit(-u) / w  # the stroke at which z reaches 0
+    cross = sign * kpos * _riccati_step(0.0 / kpos, wpos * (ds - s0))
+    return stay if e - 1.0 < -u * (e + 1.0) else cross  # tanh(w·ds) < −u: z stays below 0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def bouc_wen_z(z0: float, ds: float, p) -> float:
     """z after an internal-stroke increment ``ds`` from ``z0`` (n = 2), exactly.
 
@@ -123,12 +169,8 @@ def bouc_wen_z(z0: float, ds: float, p) -> float:
         k = p[P_KNEG]
         w = p[P_WNEG]
         if kind > 0.0:
-            u = z0 / k
-            e = math.exp(2.0 * w * ds)
-            if e - 1.0 < -u * (e + 1.0):  # tanh(w·ds) < −u: z stays below 0
-                return sign * k * (u * (e + 1.0) + e - 1.0) / (e + 1.0 + u * (e - 1.0))
-            s0 = math.atanh(-u) / w
-        elif kind < 0.0:  # β < γ: dz/ds = A + |b₋|·z², tan form
+            return _z_against(z0, ds, sign, k, w, p[P_KPOS], p[P_WPOS])
+        if kind < 0.0:  # β < γ: dz/ds = A + |b₋|·z², tan form
             s0 = math.atan(-z0 / k) / w
             if ds < s0:
                 u = z0 / k
@@ -503,8 +545,8 @@ def _rollout_block(i0, i1, states, volts, road, offsets, h, m, p, out, bad):
 # Rows of a block's scratch array W (one column per car). All of a block's data sit behind one
 # pointer, so the compiler can prove the loops over cars free of aliasing and emit SIMD code.
 (_XB, _VB, _XW, _VW, _Y, _Z, _U, _AB, _AW, _YD, _R, _FD, _XRM, _XR1, _V, _UM, _UE, _ZS, _DS, _RARE,
- _SVB, _SVW, _SAB, _SAW, _SYD, _SR, _KVB, _KVW, _KAB, _KAW, _KYD, _KR) = range(32)  # fmt: skip
-_ROWS = 32
+ _SVB, _SVW, _SAB, _SAW, _SYD, _SR, _KVB, _KVW, _KAB, _KAW, _KYD, _KR, _G0, _G1, _G2) = range(35)  # fmt: skip
+_ROWS = 35
 _SOA_CARS = 256  # columns of W: a compile-time constant, so the compiler sees fixed row offsets
 
 
@@ -527,10 +569,31 @@ def _soa_rates(xb, vb, xw, vw, y, z, u, xr, q):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _fix_z(W, nb, p):
-    """The cars whose stage z left the β+γ branch: the full stroke map, one car at a time."""
+def _fix_z(W, lanes, nb, p):
+    """The cars whose stage z is against its stroke (z·ds < 0, about one in five on a rough road):
+    gathered into the first columns of rows _G*, mapped there in one loop (SIMD) when β > γ, and
+    written back; for β ≤ γ by ``bouc_wen_z`` one at a time."""
+    n = 0
     for c in range(nb):
         if W[_RARE, c] != 0.0:
+            lanes[n] = c
+            n += 1
+    if p[P_BNEG_KIND] > 0.0:
+        for j in range(n):
+            c = lanes[j]
+            ds = W[_DS, c]
+            sign = math.copysign(1.0, ds)
+            W[_G0, j] = W[_Z, c] * sign
+            W[_G1, j] = ds * sign
+            W[_G2, j] = sign
+        k, w, kpos, wpos = p[P_KNEG], p[P_WNEG], p[P_KPOS], p[P_WPOS]
+        for j in range(n):
+            W[_G0, j] = _z_against(W[_G0, j], W[_G1, j], W[_G2, j], k, w, kpos, wpos)
+        for j in range(n):
+            W[_ZS, lanes[j]] = W[_G0, j]
+    else:
+        for j in range(n):
+            c = lanes[j]
             W[_ZS, c] = bouc_wen_z(W[_Z, c], W[_DS, c], p)
 
 
@@ -540,12 +603,13 @@ def _rollout_soa(i0, i1, states, volts, road, offsets, h, m, p, out, bad):
     one loop over the block's cars; a car whose z map needs the rare branch is finished by a scalar
     loop after the stage. The same floating-point operations as ``_substep``: the same bits."""
     W = np.empty((_ROWS, _SOA_CARS))
+    lanes = np.empty(_SOA_CARS, dtype=np.int64)
     for c0 in range(i0, i1, _SOA_CARS):
-        _rollout_soa_chunk(c0, min(c0 + _SOA_CARS, i1), states, volts, road, offsets, h, m, p, out, bad, W)
+        _rollout_soa_chunk(c0, min(c0 + _SOA_CARS, i1), states, volts, road, offsets, h, m, p, out, bad, W, lanes)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _rollout_soa_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, W):
+def _rollout_soa_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, W, lanes):
     """``_rollout_soa`` on at most ``_SOA_CARS`` cars, with the scratch array W."""
     nb = i1 - i0
     e_half = math.exp(-p[P_SIGMA] * 0.5 * h)
@@ -581,7 +645,7 @@ def _rollout_soa_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, 
                 ds = h2 * W[_R, c]
                 zs, rare = _z_common(W[_Z, c], ds, kpos, wpos)
                 W[_ZS, c], W[_DS, c], W[_RARE, c] = zs, ds, 1.0 if rare else 0.0
-            _fix_z(W, nb, p)
+            _fix_z(W, lanes, nb, p)
             for c in range(nb):  # stage 2's rates, stage 3's z
                 vb, vw, um = W[_VB, c], W[_VW, c], W[_UM, c]
                 vb2 = vb + h2 * W[_AB, c]
@@ -607,7 +671,7 @@ def _rollout_soa_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, 
                 ds = h2 * r2
                 zs, rare = _z_common(W[_Z, c], ds, kpos, wpos)
                 W[_ZS, c], W[_DS, c], W[_RARE, c] = zs, ds, 1.0 if rare else 0.0
-            _fix_z(W, nb, p)
+            _fix_z(W, lanes, nb, p)
             for c in range(nb):  # stage 3's rates, stage 4's z
                 vb, vw, um = W[_VB, c], W[_VW, c], W[_UM, c]
                 vb3 = vb + h2 * W[_SAB, c]
@@ -633,7 +697,7 @@ def _rollout_soa_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, 
                 ds = h * r3
                 zs, rare = _z_common(W[_Z, c], ds, kpos, wpos)
                 W[_ZS, c], W[_DS, c], W[_RARE, c] = zs, ds, 1.0 if rare else 0.0
-            _fix_z(W, nb, p)
+            _fix_z(W, lanes, nb, p)
             for c in range(nb):  # stage 4's rates, the new state, its z
                 vb, vw, ue = W[_VB, c], W[_VW, c], W[_UE, c]
                 vb4 = vb + h * W[_SAB, c]
@@ -658,7 +722,7 @@ def _rollout_soa_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, 
                 ds = h6 * (W[_KR, c] + r4)
                 zs, rare = _z_common(W[_Z, c], ds, kpos, wpos)
                 W[_ZS, c], W[_DS, c], W[_RARE, c] = zs, ds, 1.0 if rare else 0.0
-            _fix_z(W, nb, p)
+            _fix_z(W, lanes, nb, p)
             for c in range(nb):  # rates at the new state (first-same-as-last)
                 W[_Z, c] = W[_ZS, c]
                 ue = W[_U, c]

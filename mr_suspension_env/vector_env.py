@@ -10,6 +10,7 @@ batch generator.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -17,6 +18,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
+from numba import njit
 
 from . import kernel
 from .batch import CarBatch, build_sampler, road_from_spec
@@ -71,6 +73,7 @@ class MRQuarterCarVectorEnv(VectorEnv):
         self._info_cols = np.array([kernel.OUTPUT_INDEX[c] for c in INFO_CHANNELS])
         self._masks = {"_" + k: self._all for k in (*INFO_CHANNELS, "voltage", "time", "reward_terms")}
         self._renderer = None
+        self._commands = np.zeros(self.num_envs)  # the clipped voltages of the current step
 
     # --- reset ---------------------------------------------------------------------------------------
     def reset(self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None):
@@ -112,15 +115,13 @@ class MRQuarterCarVectorEnv(VectorEnv):
     # --- step ----------------------------------------------------------------------------------------
     def step(self, actions):
         b = self._batch
-        a = np.asarray(actions, dtype=np.float64)
+        a = actions if isinstance(actions, np.ndarray) and actions.dtype.kind == "f" else np.asarray(actions, float)
         if a.size != self.num_envs:
             raise ValueError(f"actions must hold {self.num_envs} voltages, got shape {a.shape}")
-        a = a.reshape(self.num_envs)
-        if not np.isfinite(a.sum()):  # one reduction on the hot path; find the culprit only if needed
-            i = int(np.argmin(np.isfinite(a)))
-            raise ValueError(f"actions must be finite; car {i} got {float(a[i])!r}")
-        volts = np.clip(a, b.car.v_min, self.v_max)
-        bad = b.step(volts)
+        i = _clip_commands(a.reshape(self.num_envs), b.car.v_min, self.v_max, self._commands)
+        if i >= 0:
+            raise ValueError(f"actions must be finite; car {i} got {float(a.reshape(-1)[i])!r}")
+        bad = b.step(self._commands)
         if bad.size:
             i = int(bad[0])
             raise SimulationDiverged(
@@ -156,12 +157,13 @@ class MRQuarterCarVectorEnv(VectorEnv):
 
     def _step_info(self, volts: np.ndarray) -> dict[str, Any]:
         b = self._batch
-        rows = b.record[:, 0, self._info_cols].T.copy()  # one fresh array; the entries are its rows
-        info: dict[str, Any] = dict(zip(INFO_CHANNELS, rows, strict=True))
-        info["voltage"] = np.array(volts, dtype=float)
-        info["time"] = b.steps * b.dt
-        terms = b.terms.T.copy()
-        info["reward_terms"] = {"acc": terms[0], "sws": terms[1], "dtl": terms[2]}
+        rows = np.empty((len(INFO_CHANNELS) + 5, self.num_envs))  # one fresh array; the entries are its rows
+        _gather_info(b.record, self._info_cols, volts, b.steps, b.dt, b.terms, rows)
+        info: dict[str, Any] = dict(zip(INFO_CHANNELS, rows, strict=False))
+        k = len(INFO_CHANNELS)
+        info["voltage"] = rows[k]
+        info["time"] = rows[k + 1]
+        info["reward_terms"] = {"acc": rows[k + 2], "sws": rows[k + 3], "dtl": rows[k + 4]}
         info.update(self._masks)
         return info
 
@@ -182,3 +184,30 @@ class MRQuarterCarVectorEnv(VectorEnv):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+
+@njit(cache=True, error_model="numpy")
+def _clip_commands(actions, v_min, v_max, out):
+    """out = actions clipped to [v_min, v_max] (as np.clip); the index of the first non-finite action,
+    or −1. One pass, no temporary arrays: this runs every step."""
+    for i in range(actions.size):
+        a = float(actions[i])
+        if not math.isfinite(a):
+            return i
+        out[i] = min(max(a, v_min), v_max)
+    return -1
+
+
+@njit(cache=True, error_model="numpy")
+def _gather_info(record, cols, volts, steps, dt, terms, rows):
+    """The step's info arrays, one per row of ``rows``: the record channels ``cols``, the applied
+    voltage, the time and the three reward terms."""
+    k = cols.size
+    for i in range(record.shape[0]):
+        for c in range(k):
+            rows[c, i] = record[i, 0, cols[c]]
+        rows[k, i] = volts[i]
+        rows[k + 1, i] = steps[i] * dt
+        rows[k + 2, i] = terms[i, 0]
+        rows[k + 3, i] = terms[i, 1]
+        rows[k + 4, i] = terms[i, 2]
