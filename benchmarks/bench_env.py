@@ -5,6 +5,10 @@
 2. The native vector env with 1024 cars vs CartPole's native vector env with 1024 envs, with
    ``benchmark_vector_step`` (autoresets included).
 
+Each repeat measures ours and then CartPole back to back and takes their ratio; the medians of the
+repeats are printed. Pairing matters on a shared machine: a slow spell then slows both sides of one
+ratio instead of one side of the median.
+
 Run: ``.venv/bin/python benchmarks/bench_env.py [--seconds S] [--repeats N]``
 """
 
@@ -19,31 +23,35 @@ from gymnasium.utils.performance import benchmark_step, benchmark_vector_step
 import mr_suspension_env  # noqa: F401  (registers MRQuarterCar-v0)
 
 
-def _median(fn, repeats: int) -> float:
-    return statistics.median(fn() for _ in range(repeats))
+def _paired(ours, theirs, repeats: int) -> tuple[float, float, float]:
+    """Medians over repeats of (ours, theirs, ours/theirs), each repeat measuring both back to back."""
+    runs = [(o, c) for o, c in ((ours(), theirs()) for _ in range(repeats))]
+    return (statistics.median(o for o, _ in runs), statistics.median(c for _, c in runs),
+            statistics.median(o / c for o, c in runs))  # fmt: skip
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seconds", type=int, default=3, help="duration of each measurement")
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--num-envs", type=int, default=1024)
     args = parser.parse_args()
 
     ours = gym.make("MRQuarterCar-v0")
     cart = gym.make("CartPole-v1")
     benchmark_step(ours, target_duration=1, seed=0)  # warm-up: JIT caches, road bank
-    o = _median(lambda: benchmark_step(ours, target_duration=args.seconds, seed=0), args.repeats)
-    c = _median(lambda: benchmark_step(cart, target_duration=args.seconds, seed=0), args.repeats)
-    print(f"1. single env:  MRQuarterCar-v0 {o:,.0f} steps/s, CartPole-v1 {c:,.0f} steps/s, ratio {o / c:.2f}")
+    o, c, r = _paired(lambda: benchmark_step(ours, target_duration=args.seconds, seed=0),
+                      lambda: benchmark_step(cart, target_duration=args.seconds, seed=0), args.repeats)  # fmt: skip
+    print(f"1. single env:  MRQuarterCar-v0 {o:,.0f} steps/s, CartPole-v1 {c:,.0f} steps/s, ratio {r:.2f}")
 
     n = args.num_envs
     vo = gym.make_vec("MRQuarterCar-v0", num_envs=n, vectorization_mode="vector_entry_point")
     vc = gym.make_vec("CartPole-v1", num_envs=n, vectorization_mode="vector_entry_point")
     benchmark_vector_step(vo, target_duration=1, seed=0)
-    o = _median(lambda: benchmark_vector_step(vo, target_duration=args.seconds, seed=0), args.repeats)
-    c = _median(lambda: benchmark_vector_step(vc, target_duration=args.seconds, seed=0), args.repeats)
-    print(f"2. vector env ({n}): MRQuarterCar-v0 {o:,.0f} steps/s, CartPole-v1 {c:,.0f} steps/s, ratio {o / c:.2f}")
+    sec = args.seconds
+    o, c, r = _paired(lambda: benchmark_vector_step(vo, target_duration=sec, seed=0),
+                      lambda: benchmark_vector_step(vc, target_duration=sec, seed=0), args.repeats)  # fmt: skip
+    print(f"2. vector env ({n}): MRQuarterCar-v0 {o:,.0f} steps/s, CartPole-v1 {c:,.0f} steps/s, ratio {r:.2f}")
 
 
 if __name__ == "__main__":
