@@ -21,13 +21,17 @@ z *exactly* from the substep's stroke increment. U is advanced exactly too: the 
 constant over the control interval (zero-order hold), so U(τ) = v + (U₀ − v)·e^(−στ).
 No state is ever clipped; a non-finite state is reported to the caller, which raises.
 
-Loops. Few cars (``simulate``, the single env) go one car at a time with the state in registers
-(``_rollout_car``). Batches go by blocks of cars on all cores: MR cars in structure-of-arrays form
-(``_rollout_soa``: each RK4 stage is one loop over 256 cars that compiles to SIMD instructions — hence
-the branch-free ``_exp_small`` instead of a call to exp — with the rare cars whose z map leaves the
-β+γ branch finished one at a time); passive cars four at a time with their substeps interleaved
-(``_advance4``, generated from ``_substep`` by scripts/gen_kernel_lanes.py). All paths run the same
-floating-point operations, so a car's trajectory is bit-identical either way (tested).
+Loops. Few cars (``simulate``, the single env, a vector env of fewer than ``PARALLEL_MIN_CARS``)
+go one car at a time with the state in registers (``_rollout_car``): one trajectory is a serial chain
+of exp, division and multiply-adds, so latency rules and the library exp serves best. Batches go by
+blocks of cars on all cores. MR cars in structure-of-arrays form (``_rollout_soa``): each RK4 stage
+is one loop over up to 256 cars that compiles to SIMD instructions, which needs exp, log and atanh
+without library calls or branches (``_exp_small``, ``_log_ge1``, ``_atanh_unit``, within 4 ulp of the
+library's); the cars whose z runs against their stroke (about one in five on a rough road) are gathered
+and mapped in a second SIMD loop. A car's trajectory thus differs between the two paths by rounding
+only: 6e-14 of each channel's peak after 1000 bang-bang steps on a class E road (tested at 1e-11).
+Passive cars go four at a time with their substeps interleaved (``_advance4``, generated from
+``_substep`` by scripts/gen_kernel_lanes.py; bit-identical to ``_rollout_car``, tested).
 Every function uses numba's ``error_model="numpy"``: a float division by zero gives inf or nan (which
 the finiteness check reports) instead of a per-division test that keeps loops from vectorising.
 """
@@ -99,11 +103,19 @@ def _riccati_step(u: float, x: float) -> float:
 
     The addition formula with tanh x = (E − 1)/(E + 1), folded into one division; for u > 1 the same
     expression is coth(x + acoth u), the solution above the fixed point. Absolute error ~1e-16.
-    Written as a select, not an early return, so that it vectorises.
     """
+    if x > 20.0:
+        return 1.0  # tanh(x) = 1 to double precision; also keeps e^(2x) from overflowing
+    e = math.exp(2.0 * x)
+    return (u * (e + 1.0) + e - 1.0) / (e + 1.0 + u * (e - 1.0))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _riccati_lanes(u: float, x: float) -> float:
+    """``_riccati_step`` for SIMD loops: ``_exp_small`` and a select instead of a call and a branch."""
     e = _exp_small(min(2.0 * x, _EXP_Y_MAX))
     t = (u * (e + 1.0) + e - 1.0) / (e + 1.0 + u * (e - 1.0))
-    return 1.0 if x > 20.0 else t  # tanh(x) = 1 to double precision beyond 20
+    return 1.0 if x > 20.0 else t
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -133,22 +145,22 @@ def _atanh_series(t2: float) -> float:
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _atanh_unit(a: float) -> float:
-    """atanh a for 0 ≤ a < 1, branch-free: the series near 0, ½·ln((1 + a)/(1 − a)) beyond (4 ulp)."""
+    """atanh a for 0 ≤ a < 1, branch-free (4 ulp): its series near 0, ½·ln((1 + a)/(1 − a)) beyond."""
     near = a * _atanh_series(a * a)
     far = 0.5 * _log_ge1(max((1.0 + a) / (1.0 - a), 1.0))
     return near if a < 0.17 else far
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _z_against(z0, ds, sign, k, w, kpos, wpos):
-    """``bouc_wen_z`` for z0 < 0 ≤ ds (signs folded in) when β > γ: z rises towards 0 on the b₋ branch,
-    k·tanh(w·ds + atanh(z0/k)), and past 0 goes on along the b₊ branch from z = 0. Branch-free (both
-    outcomes computed, one kept) so that the rare-lane loop of ``_fix_z`` vectorises."""
+def _z_against_lanes(z0, ds, sign, k, w, kpos, wpos):
+    """``bouc_wen_z``'s β > γ case z0 < 0 ≤ ds (signs folded in), branch-free for the rare-lane loop of
+    ``_fix_z``: z rises towards 0 on the b₋ branch, k·tanh(w·ds + atanh(z0/k)), and past 0 goes on
+    along the b₊ branch from z = 0; both outcomes are computed and one kept."""
     u = z0 / k
     e = _exp_small(min(2.0 * w * ds, _EXP_Y_MAX))
     stay = sign * k * (u * (e + 1.0) + e - 1.0) / (e + 1.0 + u * (e - 1.0))
     s0 = _atanh_unit(-u) / w  # the stroke at which z reaches 0
-    cross = sign * kpos * _riccati_step(0.0 / kpos, wpos * (ds - s0))
+    cross = sign * kpos * _riccati_lanes(0.0 / kpos, wpos * (ds - s0))
     return stay if e - 1.0 < -u * (e + 1.0) else cross  # tanh(w·ds) < −u: z stays below 0
 
 
@@ -169,8 +181,12 @@ def bouc_wen_z(z0: float, ds: float, p) -> float:
         k = p[P_KNEG]
         w = p[P_WNEG]
         if kind > 0.0:
-            return _z_against(z0, ds, sign, k, w, p[P_KPOS], p[P_WPOS])
-        if kind < 0.0:  # β < γ: dz/ds = A + |b₋|·z², tan form
+            u = z0 / k
+            e = math.exp(2.0 * w * ds)
+            if e - 1.0 < -u * (e + 1.0):  # tanh(w·ds) < −u: z stays below 0
+                return sign * k * (u * (e + 1.0) + e - 1.0) / (e + 1.0 + u * (e - 1.0))
+            s0 = math.atanh(-u) / w
+        elif kind < 0.0:  # β < γ: dz/ds = A + |b₋|·z², tan form
             s0 = math.atan(-z0 / k) / w
             if ds < s0:
                 u = z0 / k
@@ -552,11 +568,11 @@ _SOA_CARS = 256  # columns of W: a compile-time constant, so the compiler sees f
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _z_common(z0, ds, kpos, wpos):
-    """``bouc_wen_z`` where z and ds share a sign (the β+γ branch), and whether they do not (then
-    the caller calls ``bouc_wen_z``). Same operations as ``bouc_wen_z``'s last line: same bits."""
+    """``bouc_wen_z`` where z and ds share a sign (the β+γ branch), as SIMD lanes need it, and whether
+    they do not (then ``_fix_z`` finishes the car). ``bouc_wen_z``'s last line, with ``_exp_small``."""
     sign = math.copysign(1.0, ds)
     zs = z0 * sign
-    return sign * kpos * _riccati_step(zs / kpos, wpos * (ds * sign)), zs < 0.0
+    return sign * kpos * _riccati_lanes(zs / kpos, wpos * (ds * sign)), zs < 0.0
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -588,7 +604,7 @@ def _fix_z(W, lanes, nb, p):
             W[_G2, j] = sign
         k, w, kpos, wpos = p[P_KNEG], p[P_WNEG], p[P_KPOS], p[P_WPOS]
         for j in range(n):
-            W[_G0, j] = _z_against(W[_G0, j], W[_G1, j], W[_G2, j], k, w, kpos, wpos)
+            W[_G0, j] = _z_against_lanes(W[_G0, j], W[_G1, j], W[_G2, j], k, w, kpos, wpos)
         for j in range(n):
             W[_ZS, lanes[j]] = W[_G0, j]
     else:
@@ -600,8 +616,8 @@ def _fix_z(W, lanes, nb, p):
 @njit(cache=True, error_model="numpy")
 def _rollout_soa(i0, i1, states, volts, road, offsets, h, m, p, out, bad):
     """``_rollout_block`` for MR cars with the cars in the innermost loops (SIMD): each RK4 stage is
-    one loop over the block's cars; a car whose z map needs the rare branch is finished by a scalar
-    loop after the stage. The same floating-point operations as ``_substep``: the same bits."""
+    one loop over the block's cars, then ``_fix_z`` maps the cars whose z runs against their stroke.
+    ``_substep``'s operations in ``_substep``'s order, with the branch-free exp, log and atanh."""
     W = np.empty((_ROWS, _SOA_CARS))
     lanes = np.empty(_SOA_CARS, dtype=np.int64)
     for c0 in range(i0, i1, _SOA_CARS):

@@ -3,9 +3,10 @@
 ``gym.make_vec("MRQuarterCar-v0", num_envs=N, vectorization_mode="vector_entry_point", config={...})``.
 Autoreset is ``SAME_STEP``: when a car's episode ends, the step returns its next episode's first
 observation, with the last one in ``info["final_obs"]`` and its info in ``info["final_info"]``
-(masks ``_final_obs``, ``_final_info``). Car i seeded with s behaves exactly as the single env reset
-with s (same road draws, same physics), except for sensor noise, which the vector env draws from one
-batch generator.
+(masks ``_final_obs``, ``_final_info``). Car i seeded with s behaves as the single env reset with s
+(same road draws, same physics), except for sensor noise, which the vector env draws from one batch
+generator: bit for bit below ``kernel.PARALLEL_MIN_CARS`` cars, to rounding (≈1e-13 of a channel's
+peak) above it, where the cars are stepped by the SIMD kernel.
 """
 
 from __future__ import annotations

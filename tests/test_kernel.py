@@ -53,6 +53,13 @@ def test_kernel_rates_equal_reference_rhs():
             assert out[i, j] == pytest.approx(ref[name][0], rel=1e-12, abs=1e-12), name
 
 
+def _same_to_rounding(a, b, tol=1e-11):
+    """Equal up to rounding: within tol of each channel's peak (the SIMD and one-car paths use
+    different exp/atanh implementations, 4 ulp apart)."""
+    scale = np.abs(b).reshape(-1, b.shape[-1]).max(axis=0) + 1e-300
+    assert (np.abs(a - b) <= tol * scale).all(), np.max(np.abs(a - b) / scale)
+
+
 def test_batch_equals_cars_one_by_one_in_serial_and_parallel_paths():
     car = QuarterCar()
     n, k, m = kernel.PARALLEL_MIN_CARS + 36, 50, 2
@@ -65,8 +72,13 @@ def test_batch_equals_cars_one_by_one_in_serial_and_parallel_paths():
     for i in (0, 17, n - 1):
         s1 = car.initial_state(0.0)[None, :]
         o1, _ = kernel.rollout(s1, volts[i : i + 1], roads[i : i + 1], 0.005, m, car.packed)
-        np.testing.assert_array_equal(o1[0], out[i])
-        np.testing.assert_array_equal(s1[0], states[i])
+        _same_to_rounding(o1[0], out[i])
+        _same_to_rounding(s1, states[i : i + 1])
+    few = np.tile(car.initial_state(0.0), (3, 1))  # below PARALLEL_MIN_CARS: the one-car path, bit for bit
+    o3, _ = kernel.rollout(few, volts[:3], roads[:3], 0.005, m, car.packed)
+    s1 = car.initial_state(0.0)[None, :]
+    o1, _ = kernel.rollout(s1, volts[2:3], roads[2:3], 0.005, m, car.packed)
+    np.testing.assert_array_equal(o1[0], o3[2])
 
 
 def test_z_stays_within_bound_on_rough_roads():
@@ -139,11 +151,11 @@ def test_structure_of_arrays_blocks_match_single_cars_and_flag_a_bad_car():
     for i in (0, 129, 131, 299):
         s1 = car.initial_state(0.0)[None, :]
         o1, _ = kernel.rollout(s1, volts[i : i + 1], roads[i : i + 1], 0.005, m, car.packed)
-        np.testing.assert_array_equal(o1[0], out[i])
-        np.testing.assert_array_equal(s1[0], states[i])
+        _same_to_rounding(o1[0], out[i])
+        _same_to_rounding(s1, states[i : i + 1])
     s2 = car.initial_state(0.0)[None, :]  # the bad car keeps its state at the start of the failed interval
     kernel.rollout(s2, volts[130:131, :2], roads[130:131], 0.005, m, car.packed)
-    np.testing.assert_array_equal(s2[0], states[130])
+    _same_to_rounding(s2, states[130:131])
 
 
 def test_structure_of_arrays_chunks_a_block_longer_than_its_scratch():
@@ -158,5 +170,18 @@ def test_structure_of_arrays_chunks_a_block_longer_than_its_scratch():
     offsets = np.zeros(n, dtype=np.int64)
     kernel._rollout_soa(0, n, a, volts, roads, offsets, 0.005, m, car.packed, out_a, bad)
     kernel._rollout_block(0, n, b, volts, roads, offsets, 0.005, m, car.packed, out_b, bad)
-    np.testing.assert_array_equal(out_a, out_b)
-    np.testing.assert_array_equal(a, b)
+    _same_to_rounding(out_a, out_b)
+    _same_to_rounding(a, b)
+
+
+def test_simd_and_one_car_paths_agree_to_rounding_over_a_long_rough_run():
+    car = QuarterCar()
+    n, k, m = 100, 1000, 2
+    roads = np.stack([road_samples(ISO8608Road("E", 30.0, 10.0, seed=i), 0, 0.01, m, k) for i in range(n)])
+    volts = np.random.default_rng(1).choice([0.0, 2.0], (n, k))  # bang-bang: z often runs against its stroke
+    out, bad = kernel.rollout(np.tile(car.initial_state(0.0), (n, 1)), volts, roads, 0.005, m, car.packed)
+    assert (bad == -1).all()
+    for i in range(0, n, 11):
+        o1, _ = kernel.rollout(car.initial_state(0.0)[None, :], volts[i : i + 1], roads[i : i + 1], 0.005, m,
+                               car.packed)  # fmt: skip
+        _same_to_rounding(o1[0], out[i])

@@ -42,6 +42,25 @@ def test_vector_transitions_equal_single_env_transitions_across_autoreset():
             np.testing.assert_array_equal(v_obs[i], obs)
 
 
+def test_a_large_vector_env_matches_single_envs_to_rounding():
+    from mr_suspension_env import kernel
+
+    n, steps = kernel.PARALLEL_MIN_CARS, 200  # the SIMD path of the kernel
+    venv = _make_vec(n)
+    venv.reset(seed=40)
+    picks = (0, 31, n - 1)
+    singles = {i: gym.make("MRQuarterCar-v0") for i in picks}
+    for i, env in singles.items():
+        env.reset(seed=40 + i)
+    actions = np.random.default_rng(1).choice([0.0, 2.0], (steps, n, 1)).astype(np.float32)
+    for t in range(steps):
+        v_obs, v_rew, *_ = venv.step(actions[t])
+        for i, env in singles.items():
+            obs, rew, *_ = env.step(actions[t, i])
+            np.testing.assert_allclose(v_obs[i], obs, rtol=1e-5, atol=1e-7)  # float32 observations
+            assert v_rew[i] == pytest.approx(rew, rel=1e-9, abs=1e-12)
+
+
 @pytest.mark.parametrize("mode", ["sync", "async"])
 def test_make_vec_sync_and_async_modes(mode):
     venv = gym.make_vec("MRQuarterCar-v0", num_envs=2, vectorization_mode=mode)
