@@ -585,6 +585,29 @@ def _soa_rates(xb, vb, xw, vw, y, z, u, xr, q):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _middle_stage(W, nb, h2, h_next, kpos, wpos, q):
+    """RK4's stage 2 or 3 for every car of a block: the rates half a substep on along the previous
+    stage's slopes (rows _S*), which they then replace; the weighted sums (rows _K*) gain twice them;
+    the next stage's z is mapped over ``h_next`` times the new stroke rate."""
+    for c in range(nb):
+        vb, vw = W[_VB, c], W[_VW, c]
+        vbn = vb + h2 * W[_SAB, c]
+        vwn = vw + h2 * W[_SAW, c]
+        ab, aw, yd, r, _ = _soa_rates(W[_XB, c] + h2 * W[_SVB, c], vbn, W[_XW, c] + h2 * W[_SVW, c], vwn,
+                                      W[_Y, c] + h2 * W[_SYD, c], W[_ZS, c], W[_UM, c], W[_XRM, c], q)  # fmt: skip
+        W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c], W[_SR, c] = vbn, vwn, ab, aw, yd, r
+        W[_KVB, c] = W[_KVB, c] + 2.0 * vbn
+        W[_KVW, c] = W[_KVW, c] + 2.0 * vwn
+        W[_KAB, c] = W[_KAB, c] + 2.0 * ab
+        W[_KAW, c] = W[_KAW, c] + 2.0 * aw
+        W[_KYD, c] = W[_KYD, c] + 2.0 * yd
+        W[_KR, c] = W[_KR, c] + 2.0 * r
+        ds = h_next * r
+        zs, rare = _z_common(W[_Z, c], ds, kpos, wpos)
+        W[_ZS, c], W[_DS, c], W[_RARE, c] = zs, ds, 1.0 if rare else 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _fix_z(W, lanes, nb, p):
     """The cars whose stage z is against its stroke (z·ds < 0, about one in five on a rough road):
     gathered into the first columns of rows _G*, mapped there in one loop (SIMD) when β > γ, and
@@ -653,66 +676,22 @@ def _rollout_soa_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, 
                 W[_XRM, c] = road[i, offsets[i] + b + 1]
                 W[_XR1, c] = road[i, offsets[i] + b + 2]
                 W[_V, c] = volts[i, kk]
-            for c in range(nb):  # stage 2's z
+            for c in range(nb):  # stage 2's z; stage 1 as the "previous stage" and the sums' first terms
                 v = W[_V, c]
                 um = v + (W[_U, c] - v) * e_half
                 W[_UM, c] = um
                 W[_UE, c] = v + (um - v) * e_half
+                W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c] = (W[_VB, c], W[_VW, c], W[_AB, c],
+                                                                              W[_AW, c], W[_YD, c])  # fmt: skip
+                W[_KVB, c], W[_KVW, c], W[_KAB, c] = W[_VB, c], W[_VW, c], W[_AB, c]
+                W[_KAW, c], W[_KYD, c], W[_KR, c] = W[_AW, c], W[_YD, c], W[_R, c]
                 ds = h2 * W[_R, c]
                 zs, rare = _z_common(W[_Z, c], ds, kpos, wpos)
                 W[_ZS, c], W[_DS, c], W[_RARE, c] = zs, ds, 1.0 if rare else 0.0
             _fix_z(W, lanes, nb, p)
-            for c in range(nb):  # stage 2's rates, stage 3's z
-                vb, vw, um = W[_VB, c], W[_VW, c], W[_UM, c]
-                vb2 = vb + h2 * W[_AB, c]
-                vw2 = vw + h2 * W[_AW, c]
-                ab2, aw2, yd2, r2, _ = _soa_rates(
-                    W[_XB, c] + h2 * vb,
-                    vb2,
-                    W[_XW, c] + h2 * vw,
-                    vw2,
-                    W[_Y, c] + h2 * W[_YD, c],
-                    W[_ZS, c],
-                    um,
-                    W[_XRM, c],
-                    q,
-                )
-                W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c], W[_SR, c] = vb2, vw2, ab2, aw2, yd2, r2
-                W[_KVB, c] = vb + 2.0 * vb2
-                W[_KVW, c] = vw + 2.0 * vw2
-                W[_KAB, c] = W[_AB, c] + 2.0 * ab2
-                W[_KAW, c] = W[_AW, c] + 2.0 * aw2
-                W[_KYD, c] = W[_YD, c] + 2.0 * yd2
-                W[_KR, c] = W[_R, c] + 2.0 * r2
-                ds = h2 * r2
-                zs, rare = _z_common(W[_Z, c], ds, kpos, wpos)
-                W[_ZS, c], W[_DS, c], W[_RARE, c] = zs, ds, 1.0 if rare else 0.0
+            _middle_stage(W, nb, h2, h2, kpos, wpos, q)  # stage 2's rates, stage 3's z
             _fix_z(W, lanes, nb, p)
-            for c in range(nb):  # stage 3's rates, stage 4's z
-                vb, vw, um = W[_VB, c], W[_VW, c], W[_UM, c]
-                vb3 = vb + h2 * W[_SAB, c]
-                vw3 = vw + h2 * W[_SAW, c]
-                ab3, aw3, yd3, r3, _ = _soa_rates(
-                    W[_XB, c] + h2 * W[_SVB, c],
-                    vb3,
-                    W[_XW, c] + h2 * W[_SVW, c],
-                    vw3,
-                    W[_Y, c] + h2 * W[_SYD, c],
-                    W[_ZS, c],
-                    um,
-                    W[_XRM, c],
-                    q,
-                )
-                W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c], W[_SR, c] = vb3, vw3, ab3, aw3, yd3, r3
-                W[_KVB, c] = W[_KVB, c] + 2.0 * vb3
-                W[_KVW, c] = W[_KVW, c] + 2.0 * vw3
-                W[_KAB, c] = W[_KAB, c] + 2.0 * ab3
-                W[_KAW, c] = W[_KAW, c] + 2.0 * aw3
-                W[_KYD, c] = W[_KYD, c] + 2.0 * yd3
-                W[_KR, c] = W[_KR, c] + 2.0 * r3
-                ds = h * r3
-                zs, rare = _z_common(W[_Z, c], ds, kpos, wpos)
-                W[_ZS, c], W[_DS, c], W[_RARE, c] = zs, ds, 1.0 if rare else 0.0
+            _middle_stage(W, nb, h2, h, kpos, wpos, q)  # stage 3's rates, stage 4's z
             _fix_z(W, lanes, nb, p)
             for c in range(nb):  # stage 4's rates, the new state, its z
                 vb, vw, ue = W[_VB, c], W[_VW, c], W[_UE, c]
