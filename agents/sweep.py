@@ -362,11 +362,10 @@ def sweep(
         raise SweepError(f"--n-trials must be positive, got {n_trials}")
     base = load_hyperparameters(algo, config_path)
     space = load_search_space(algo, search_path)
-    if timesteps is not None:
-        space = SearchSpace(space.path, space.params, {**space.trial, "n_timesteps": int(timesteps)}, space.tpe,
-                            space.median_pruner)  # fmt: skip
-    if n_envs is not None:
-        base["n_envs"] = int(n_envs)
+    # --timesteps and --n-envs shape the trials only; the written config keeps the base config's values
+    overrides = {k: int(v) for k, v in (("n_timesteps", timesteps), ("n_envs", n_envs)) if v is not None}
+    if overrides:
+        space = SearchSpace(space.path, space.params, {**space.trial, **overrides}, space.tpe, space.median_pruner)
     # every parameter at its first choice / low end must give a config train() accepts
     trial_hyperparameters(algo, base, space, {p.name: p.choices[0] if p.choices else p.low for p in space.params})
     the_sampler = make_sampler(sampler, seed, space)
