@@ -381,7 +381,9 @@ def sweep(
         run.mkdir(parents=True, exist_ok=True)
     study = optuna.create_study(storage=the_storage, sampler=the_sampler, pruner=the_pruner, study_name=study_name,
                                 direction="maximize", load_if_exists=True)  # fmt: skip
-    identity = {"algo": algo, "search_space": space.describe()}
+    # workers joining one study must train the same thing: same algorithm, base config and search space
+    identity = {"algo": algo, "base_config": json.dumps(base, sort_keys=True, default=str),
+                "search_space": space.describe()}  # fmt: skip
     for key, value in identity.items():
         stored = study.user_attrs.get(key)
         if stored is None:

@@ -71,6 +71,10 @@ def _run_sweep(args: argparse.Namespace) -> int:
                   args.run_dir, args.config, args.search, args.heartbeat, args.n_envs, args.timesteps)  # fmt: skip
     except (SweepError, ConfigError, FileExistsError) as exc:
         return _error(str(exc))
+    except KeyboardInterrupt:
+        print("train: sweep interrupted; the study keeps its finished trials (the one under way is marked failed)",
+              file=sys.stderr)  # fmt: skip
+        return 130
     states = ", ".join(f"{n} {k.lower()}" for k, n in sorted(s["states"].items()))
     if s["best_config"]:
         print(f"study {s['study']}: {states}; best trial {s['best_trial']} (validation return "

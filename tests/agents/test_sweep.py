@@ -205,3 +205,16 @@ def test_a_bad_storage_url_fails_fast_with_a_clear_message(tiny, url, needle):
     assert res.returncode == 2 and "cannot open the study database" in res.stderr and needle in res.stderr
     assert "secret" not in res.stderr  # the password is not echoed
     assert time.monotonic() - start < 60 and not (tiny / "run").exists()
+
+
+def test_a_worker_with_another_config_cannot_join_the_study(tiny):
+    from agents.sweep import SweepError, sweep
+
+    run = tiny / "run"
+    sweep("ppo", 1, sampler="random", pruner="none", run_dir=run, config_path=tiny / "ppo.yml",
+          search_path=tiny / "search.yml", log=lambda _: None)  # fmt: skip
+    (tiny / "other.yml").write_text(TINY_CONFIG.replace("n_steps: 32", "n_steps: 64"))
+    with pytest.raises(SweepError, match="different base_config"):
+        sweep("ppo", 2, sampler="random", pruner="none", run_dir=run, config_path=tiny / "other.yml",
+              search_path=tiny / "search.yml", log=lambda _: None)  # fmt: skip
+    assert len(load(f"sqlite:///{run / 'study.db'}", "ppo-sweep").trials) == 1  # nothing ran
