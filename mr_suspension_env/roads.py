@@ -65,8 +65,8 @@ def fill_samples(roads: Sequence[Road], rows: Sequence[int], dt: float, out: np.
         height, slope = unit_profile_bank(waviness)
         fill = _bank_rows if len(group) >= PARALLEL_MIN_ROADS else _bank_rows_serial
         fill(height, slope, BANK_SPACING, np.array([r.offset + 0.0 for _, r in group]),
-                   np.array([r.speed * dt for _, r in group]), np.array([math.sqrt(r.level) for _, r in group]),
-                   np.array([row for row, _ in group], dtype=np.int64), out)  # fmt: skip
+             np.array([r.speed * dt for _, r in group]), np.array([math.sqrt(r.level) for _, r in group]),
+             np.array([row for row, _ in group], dtype=np.int64), out)  # fmt: skip
     for row, part in rest:
         out[row] += part.samples(0.0, dt, n)
 
