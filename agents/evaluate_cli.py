@@ -11,8 +11,8 @@ from .evaluation import DEFAULT_SUITE, EvaluationError, evaluate
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--policies", nargs="*", help="baseline names and/or run folders (default: all baselines and "
-                   "the newest run of each algorithm under runs/)")  # fmt: skip
+    p.add_argument("--policies", nargs="*", help="baseline names, run folders and/or seed-set folders (default: "
+                   "all baselines and the newest run of each algorithm under runs/)")  # fmt: skip
     p.add_argument("--suite", default=str(DEFAULT_SUITE), help="suite YAML (default configs/eval.yml)")
     p.add_argument("--scenarios", nargs="*", help="subset of the suite's scenarios")
     p.add_argument("--seeds", type=int, help="use the first N evaluation seeds of the suite")
