@@ -17,8 +17,9 @@ import yaml
 from scipy.linalg import solve_continuous_are
 
 from .base import Controller, heaviside
+from .config_files import config_file
 
-BASELINES_FILE = Path(__file__).resolve().parent.parent / "configs" / "baselines.yml"
+BASELINES_FILE = config_file("baselines.yml")
 
 
 class Passive(Controller):
@@ -280,10 +281,13 @@ def baseline_names() -> list[str]:
 
 
 def tuned_values(path: str | Path = BASELINES_FILE) -> dict[str, dict[str, float]]:
-    """Tuned parameters per controller from ``configs/baselines.yml`` (empty if the file is absent)."""
+    """Tuned parameters per controller from ``configs/baselines.yml``. A missing file is an error: the
+    laws would otherwise run untuned without a word (``make_controller(name, tuned=False)`` asks for
+    the defaults)."""
     path = Path(path)
-    if not path.exists():
-        return {}
+    if not path.is_file():
+        raise FileNotFoundError(f"tuned baseline values {path} not found; write them with "
+                                f"`mr-suspension tune-baselines --out {path}`, or pass tuned=False")
     try:
         data = yaml.safe_load(path.read_text()) or {}
     except yaml.YAMLError as exc:

@@ -19,16 +19,17 @@ from typing import Any
 
 import numpy as np
 
-from mr_suspension_env.config import default_config
+from mr_suspension_env.config import default_config, merge_config
 from mr_suspension_env.metrics import episode_metrics
 from mr_suspension_env.params import VehicleParams
 from mr_suspension_env.vector_env import MRQuarterCarVectorEnv
 
 from .base import load_yaml
 from .baselines import baseline_names, env_config_for, make_controller
+from .config_files import config_file
 from .rollout import run_episodes
 
-DEFAULT_SUITE = Path(__file__).resolve().parent.parent / "configs" / "eval.yml"
+DEFAULT_SUITE = config_file("eval.yml")
 CHANNELS = ("a_body", "sws", "dtl", "damper_force", "damper_velocity", "voltage")
 ISO_PREFIX = "iso-"
 
@@ -198,17 +199,16 @@ def run_policy(policy: Any, env_config: Mapping[str, Any], suite: Suite) -> tupl
     """Episodes of one policy on every scenario × seed: metric rows and the time histories."""
     episodes = suite.road_specs()
     n = len(episodes)
-    steps = round(suite.duration * default_config()["control_frequency"])
-    cfg = {**env_config, "episode_duration": suite.duration}
-    returns, hist = run_episodes(policy, cfg, n, 0, steps, [spec for _, _, spec in episodes], CHANNELS)
-    fs = default_config()["control_frequency"]
-    load = VehicleParams().static_tire_load
+    cfg = merge_config(default_config(), {**env_config, "episode_duration": suite.duration})
+    returns, hist = run_episodes(policy, cfg, n, 0, None, [spec for _, _, spec in episodes], CHANNELS)
+    fs = float(cfg["control_frequency"])  # the policy's env, not the default one
+    load = VehicleParams(**cfg["vehicle"]).static_tire_load
     rows = []
     for i, (scenario, seed, _) in enumerate(episodes):
         m = episode_metrics(hist["a_body"][i], hist["sws"][i], hist["dtl"][i], hist["voltage"][i],
                             hist["damper_force"][i], hist["damper_velocity"][i], fs, load)  # fmt: skip
         rows.append({"scenario": scenario, "seed": seed, "return": float(returns[i]), **m})
-    return rows, {"episodes": episodes, **hist}
+    return rows, {"episodes": episodes, "control_frequency": fs, **hist}
 
 
 def constant_voltage_curve(suite: Suite, voltages: Sequence[float] = tuple(np.linspace(0, 2, 9))) -> list[dict]:
@@ -339,7 +339,6 @@ def write_plots(histories: dict[str, dict], rows: list[dict[str, Any]], curve: l
     from mr_suspension_env.plots import pyplot, save_figure
 
     plt = pyplot()
-    t = None
     for scenario, fname, title in (("paper-harmonic", "time_harmonic.png", "Harmonic road 0.1 m, 1 Hz (cf. Fig. 18)"),
                                    ("paper-step", "time_step.png", "Step 0.1 m (cf. Fig. 20)")):  # fmt: skip
         fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
@@ -349,7 +348,7 @@ def write_plots(histories: dict[str, dict], rows: list[dict[str, Any]], curve: l
             if not idx:
                 continue
             i = idx[0]
-            t = np.arange(1, h["a_body"].shape[1] + 1) * 0.01
+            t = np.arange(1, h["a_body"].shape[1] + 1) / h["control_frequency"]
             for ax, key, name in zip(axes, ("a_body", "sws", "dtl", "voltage"),
                                      ("a_B (m/s²)", "SWS (m)", "DTL (N)", "command (V)"), strict=True):  # fmt: skip
                 ax.plot(t, h[key][i], lw=0.9, label=label)
@@ -368,10 +367,11 @@ def write_plots(histories: dict[str, dict], rows: list[dict[str, Any]], curve: l
     for label, h in histories.items():
         idx = [i for i, (sc, _, _) in enumerate(h["episodes"]) if sc == "paper-harmonic"]
         if idx:
-            ax.plot(h["damper_velocity"][idx[0], 300:], h["damper_force"][idx[0], 300:], lw=0.8, label=label)
+            late = slice(round(3.0 * h["control_frequency"]), None)  # after the first 3 s: the periodic part
+            ax.plot(h["damper_velocity"][idx[0], late], h["damper_force"][idx[0], late], lw=0.8, label=label)
     ax.set_xlabel("damper velocity (m/s)")
     ax.set_ylabel("damping force (N)")
-    ax.set_title("Force vs velocity on the harmonic road, last 7 s (cf. Fig. 19)")
+    ax.set_title("Force vs velocity on the harmonic road, after 3 s (cf. Fig. 19)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     save_figure(fig, out / "force_velocity.png")

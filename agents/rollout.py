@@ -15,14 +15,16 @@ def run_episodes(
     config: Mapping[str, Any] | None,
     n_episodes: int,
     seed: int,
-    max_steps: int = 1000,
+    max_steps: int | None = None,
     roads: Sequence[Any] | None = None,
     record: Sequence[str] = (),
 ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Run ``n_episodes`` episodes (car i reset with seed + i, or on ``roads[i]``), one car per episode,
-    all in one vector env, ``policy.predict`` on the batch. Returns each episode's undiscounted return
-    and, for each info channel in ``record``, its (n_episodes, max_steps) history."""
+    all in one vector env, ``policy.predict`` on the batch. ``max_steps``: the config's episode length
+    unless given. Returns each episode's undiscounted return and, for each info channel in ``record``,
+    its (n_episodes, steps) history."""
     venv = MRQuarterCarVectorEnv(n_episodes, config=dict(config or {}), max_episode_steps=max_steps)
+    max_steps = venv.max_episode_steps
     options = {"roads": list(roads)} if roads is not None else None
     obs, _ = venv.reset(seed=seed, options=options)
     returns = np.zeros(n_episodes)
@@ -37,6 +39,7 @@ def run_episodes(
         alive &= ~(terminated | truncated)
         if not alive.any():
             break
+    venv.close()
     return returns, history
 
 
@@ -45,7 +48,7 @@ def episode_returns(
     config: Mapping[str, Any] | None,
     n_episodes: int,
     seed: int,
-    max_steps: int = 1000,
+    max_steps: int | None = None,
     roads: Sequence[Any] | None = None,
 ) -> np.ndarray:
     """Undiscounted return of each episode of :func:`run_episodes`."""

@@ -29,6 +29,7 @@ import yaml
 from optuna.samplers import BaseSampler
 
 from .base import load_yaml
+from .config_files import config_file
 from .training import ENV_ID, check_hyperparameters, load_hyperparameters, train
 
 SAMPLERS = ("tpe", "random")
@@ -93,7 +94,7 @@ class SearchSpace:
 
 
 def default_search_path(algo: str) -> Path:
-    return Path(__file__).resolve().parent.parent / "configs" / f"search_{algo}.yml"
+    return config_file(f"search_{algo}.yml")
 
 
 def _param(name: str, spec: Any, where: str) -> Param:
@@ -379,62 +380,68 @@ def sweep(
     else:
         the_storage = open_storage(storage, heartbeat)  # before anything is created
         run.mkdir(parents=True, exist_ok=True)
-    study = optuna.create_study(storage=the_storage, sampler=the_sampler, pruner=the_pruner, study_name=study_name,
-                                direction="maximize", load_if_exists=True)  # fmt: skip
-    # workers joining one study must train the same thing: same algorithm, base config and search space
-    identity = {"algo": algo, "base_config": json.dumps(base, sort_keys=True, default=str),
-                "search_space": space.describe()}  # fmt: skip
-    for key, value in identity.items():
-        stored = study.user_attrs.get(key)
-        if stored is None:
-            study.set_user_attr(key, value)
-        elif stored != value:
-            raise SweepError(f"study {study_name!r} in {_redact(storage)} was started with a different {key} "
-                             f"({stored[:200]}); use another --study-name")  # fmt: skip
-    trials_dir = run / study_name
-    trials_dir.mkdir(exist_ok=True)
-    worker = f"{socket.gethostname()}:{os.getpid()}"
-    counted = (TrialState.COMPLETE, TrialState.PRUNED, TrialState.RUNNING)
+    try:  # the database engine's connections are closed on every path (a finished sweep, an error, Ctrl-C)
+        study = optuna.create_study(storage=the_storage, sampler=the_sampler, pruner=the_pruner, study_name=study_name,
+                                    direction="maximize", load_if_exists=True)  # fmt: skip
+        # workers joining one study must train the same thing: same algorithm, base config and search space
+        identity = {"algo": algo, "base_config": json.dumps(base, sort_keys=True, default=str),
+                    "search_space": space.describe()}  # fmt: skip
+        for key, value in identity.items():
+            stored = study.user_attrs.get(key)
+            if stored is None:
+                study.set_user_attr(key, value)
+            elif stored != value:
+                raise SweepError(f"study {study_name!r} in {_redact(storage)} was started with a different {key} "
+                                 f"({stored[:200]}); use another --study-name")  # fmt: skip
+        trials_dir = run / study_name
+        trials_dir.mkdir(exist_ok=True)
+        worker = f"{socket.gethostname()}:{os.getpid()}"
+        counted = (TrialState.COMPLETE, TrialState.PRUNED, TrialState.RUNNING)
 
-    def objective(trial) -> float:
-        values = {p.name: p.sample(trial) for p in space.params}
-        hp = trial_hyperparameters(algo, base, space, values)
-        folder = trials_dir / f"trial_{trial.number:04d}"
-        trial.set_user_attr("worker", worker)
-        trial.set_user_attr("run_dir", str(folder.resolve()))
-        pruned = []
+        def objective(trial) -> float:
+            values = {p.name: p.sample(trial) for p in space.params}
+            hp = trial_hyperparameters(algo, base, space, values)
+            folder = trials_dir / f"trial_{trial.number:04d}"
+            trial.set_user_attr("worker", worker)
+            trial.set_user_attr("run_dir", str(folder.resolve()))
+            pruned = []
 
-        def after_eval(step: int, mean_return: float) -> bool:
-            trial.report(mean_return, step)
-            if trial.should_prune():
-                pruned.append(step)
-                return False
-            return True
+            def after_eval(step: int, mean_return: float) -> bool:
+                trial.report(mean_return, step)
+                if trial.should_prune():
+                    pruned.append(step)
+                    return False
+                return True
 
-        s = train(algo, seed=seed, run_dir=folder, progress_bar=False, hyperparameters=hp, after_eval=after_eval)
-        if s["interrupted"]:
-            raise KeyboardInterrupt
-        if pruned:
-            raise optuna.TrialPruned(f"pruned at step {pruned[0]}")
-        if s["best_validation_return"] is None:
-            raise RuntimeError(f"trial {trial.number} produced no validation return")
-        return s["best_validation_return"]
+            s = train(algo, seed=seed, run_dir=folder, progress_bar=False, hyperparameters=hp, after_eval=after_eval)
+            if s["interrupted"]:
+                raise KeyboardInterrupt
+            if pruned:
+                raise optuna.TrialPruned(f"pruned at step {pruned[0]}")
+            if s["best_validation_return"] is None:
+                raise RuntimeError(f"trial {trial.number} produced no validation return")
+            return s["best_validation_return"]
 
-    def finished() -> int:
-        return len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED)))
+        def finished() -> int:
+            return len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED)))
 
-    before = finished()
-    log(f"study {study_name!r} on {_redact(storage)}: {before} finished trial(s), target {n_trials}; worker {worker}")
-    if before < n_trials:  # a trial that diverges or raises fails alone; the sweep goes on
-        study.optimize(objective, n_trials=n_trials - before, callbacks=[MaxTrialsCallback(n_trials, states=counted)],
-                       catch=(ValueError, RuntimeError, FloatingPointError))  # fmt: skip
-    optuna.storages.fail_stale_trials(study)  # a killed worker's trial, if its heartbeat went stale meanwhile
-    config = write_results(study, algo, base, space, trials_dir)
-    states = {}
-    for t in study.get_trials(deepcopy=False):
-        states[t.state.name] = states.get(t.state.name, 0) + 1
-    summary: dict[str, Any] = {"study": study_name, "storage": _redact(storage), "worker": worker, "states": states,
-                               "best_config": str(config) if config else None, "run_dir": str(trials_dir)}  # fmt: skip
-    if config is not None:
-        summary.update(best_trial=study.best_trial.number, best_value=study.best_value)
+        before = finished()
+        log(f"study {study_name!r} on {_redact(storage)}: {before} finished trial(s), target {n_trials}; "
+            f"worker {worker}")
+        if before < n_trials:  # a trial that diverges or raises fails alone; the sweep goes on
+            study.optimize(objective, n_trials=n_trials - before,
+                           callbacks=[MaxTrialsCallback(n_trials, states=counted)],
+                           catch=(ValueError, RuntimeError, FloatingPointError))  # fmt: skip
+        optuna.storages.fail_stale_trials(study)  # a killed worker's trial, if its heartbeat went stale meanwhile
+        config = write_results(study, algo, base, space, trials_dir)
+        states = {}
+        for t in study.get_trials(deepcopy=False):
+            states[t.state.name] = states.get(t.state.name, 0) + 1
+        summary: dict[str, Any] = {"study": study_name, "storage": _redact(storage), "worker": worker,
+                                   "states": states, "best_config": str(config) if config else None,
+                                   "run_dir": str(trials_dir)}  # fmt: skip
+        if config is not None:
+            summary.update(best_trial=study.best_trial.number, best_value=study.best_value)
+    finally:
+        the_storage.engine.dispose()
     return summary

@@ -116,6 +116,9 @@ def run(args: argparse.Namespace) -> int:
         f"{args.algo}: {s['num_timesteps']} steps in {s['wall_seconds'] / 60:.1f} min ({state}); best validation "
         f"return {best if best is None else round(best, 1)} over {s['validation']['episodes']} roads → {s['run_dir']}"
     )
+    if s["interrupted"]:  # the shell's code for Ctrl-C, so scripts see the run did not finish
+        print(f"train: interrupted; continue with --resume {s['run_dir']}", file=sys.stderr)
+        return 130
     return 0
 
 

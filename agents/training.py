@@ -11,6 +11,7 @@ from __future__ import annotations
 import copy
 import inspect
 import json
+import math
 import os
 import platform
 import shutil
@@ -23,6 +24,7 @@ import numpy as np
 import yaml
 
 from .base import load_yaml
+from .config_files import config_file
 
 ENV_ID = "MRQuarterCar-v0"
 ALGOS = ("ppo", "sac")
@@ -49,7 +51,7 @@ def _algo_class(algo: str):
 
 
 def default_config_path(algo: str) -> Path:
-    return Path(__file__).resolve().parent.parent / "configs" / f"{algo}.yml"
+    return config_file(f"{algo}.yml")
 
 
 def load_hyperparameters(algo: str, path: str | Path | None = None) -> dict[str, Any]:
@@ -83,11 +85,14 @@ def check_hyperparameters(algo: str, hp: Mapping[str, Any], source: str) -> None
             raise ConfigError(f"{source}: normalize has unknown key(s) {sorted(bad)}")
     elif not isinstance(norm, bool):
         raise ConfigError(f"{source}: normalize must be true, false or a mapping of VecNormalize options, got {norm!r}")
-    for key in ("n_timesteps", "n_envs"):
-        if key in hp and not (isinstance(hp[key], (int, float)) and hp[key] >= 1 and float(hp[key]).is_integer()):
-            raise ConfigError(f"{source}: {key} must be a positive integer, got {hp[key]!r}")
+    for key, value in hp.items():
+        kind = VALUE_KINDS.get(key)
+        if kind is not None and not _value_ok(kind, value):
+            raise ConfigError(f"{source}: {key} must be {KIND_TEXT[kind]}, got {value!r}")
     if "n_timesteps" not in hp:
         raise ConfigError(f"{source}: n_timesteps is required")
+    if "action_low" in hp and hp["action_low"] is not None and not hp["action_low"] < 0:
+        raise ConfigError(f"{source}: action_low must be below the damper's 0 V, got {hp['action_low']!r}")
     if "env_config" in hp:
         from mr_suspension_env.config import default_config, merge_config
 
@@ -95,6 +100,62 @@ def check_hyperparameters(algo: str, hp: Mapping[str, Any], source: str) -> None
             merge_config(default_config(), hp["env_config"])
         except ValueError as exc:
             raise ConfigError(f"{source}: env_config: {exc}") from None
+
+
+# The value each known key must have (SB3 checks few of them, some only deep inside learn()).
+VALUE_KINDS = {
+    "n_timesteps": "count", "n_envs": "count", "eval_freq": "count", "eval_episodes": "count",
+    "checkpoint_freq": "count", "n_steps": "count", "batch_size": "count", "n_epochs": "count",
+    "buffer_size": "count", "learning_starts": "count_or_zero", "gradient_steps": "gradient_steps",
+    "target_update_interval": "count",
+    "gamma": "unit", "gae_lambda": "unit", "tau": "unit", "learning_rate": "rate", "clip_range": "rate",
+    "ent_coef": "ent_coef", "vf_coef": "non_negative", "max_grad_norm": "rate", "action_low": "number",
+    "policy": "policy", "normalize_advantage": "bool", "use_sde": "bool",
+}  # fmt: skip
+KIND_TEXT = {
+    "count": "a positive integer", "count_or_zero": "a non-negative integer",
+    "gradient_steps": "a positive integer or -1", "unit": "a number in (0, 1]",
+    "rate": "a positive number or a schedule 'lin_<positive number>'", "non_negative": "a non-negative number",
+    "ent_coef": "a non-negative number, 'auto' or 'auto_<initial value>'", "number": "a finite number",
+    "policy": "'MlpPolicy'", "bool": "true or false",
+}  # fmt: skip
+
+
+def _finite_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _value_ok(kind: str, value: Any) -> bool:
+    if kind in ("count", "count_or_zero", "gradient_steps"):
+        if not (_finite_number(value) and float(value).is_integer()):
+            return False
+        return value >= 1 or (kind == "count_or_zero" and value == 0) or (kind == "gradient_steps" and value == -1)
+    if kind == "unit":
+        return _finite_number(value) and 0 < value <= 1
+    if kind == "rate":
+        if isinstance(value, str) and value.startswith("lin_"):
+            try:
+                value = float(value[4:])
+            except ValueError:
+                return False
+        return _finite_number(value) and value > 0
+    if kind == "non_negative":
+        return _finite_number(value) and value >= 0
+    if kind == "ent_coef":
+        if isinstance(value, str) and value.startswith("auto"):
+            rest = value[4:]
+            if not rest:
+                return True
+            try:
+                return rest.startswith("_") and float(rest[1:]) > 0 and math.isfinite(float(rest[1:]))
+            except ValueError:
+                return False
+        return _finite_number(value) and value >= 0
+    if kind == "number":
+        return value is None or _finite_number(value)
+    if kind == "policy":
+        return value == "MlpPolicy"
+    return isinstance(value, bool)
 
 
 def _schedule(value: Any) -> Any:
@@ -121,7 +182,7 @@ def _make_vec(n: int, env_config: Mapping[str, Any], fixed_seed: int | None = No
     from mr_suspension_env.sb3_vec_env import SB3VecEnv
     from mr_suspension_env.vector_env import MRQuarterCarVectorEnv
 
-    venv = MRQuarterCarVectorEnv(n, config=dict(env_config), max_episode_steps=1000)
+    venv = MRQuarterCarVectorEnv(n, config=dict(env_config))  # episodes as long as the config says
     return SB3VecEnv(venv, reset_seed=fixed_seed, action_low=action_low)
 
 
@@ -162,6 +223,49 @@ def make_checkpoint_callback(run_dir: Path, every: int):
     return AtomicCheckpoint(), save_checkpoint
 
 
+
+def _load_normalize(path: Path, venv):
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    try:
+        return VecNormalize.load(str(path), venv)
+    except Exception as exc:  # a truncated or foreign pickle raises many kinds of errors
+        raise ConfigError(f"--resume: cannot load {path} ({type(exc).__name__}: {exc})") from None
+
+
+def _load_checkpoint(cls, run: Path, venv):
+    path = run / CHECKPOINT
+    try:
+        model = cls.load(str(path), env=venv, device="cpu")
+    except Exception as exc:  # a corrupt zip raises many kinds of errors
+        raise ConfigError(f"--resume: cannot load {path} ({type(exc).__name__}: {exc})") from None
+    buffer = run / CHECKPOINT_BUFFER
+    if buffer.exists() and hasattr(model, "load_replay_buffer"):
+        try:
+            model.load_replay_buffer(str(buffer))
+        except Exception as exc:
+            raise ConfigError(f"--resume: cannot load {buffer} ({type(exc).__name__}: {exc})") from None
+    return model
+
+
+def _restore_validation_history(eval_cb, run: Path) -> None:
+    """Carry the validations made before an interruption into ``eval_cb``: its evaluations.npz keeps
+    the whole history, and the best return so far stays the bar a new best_model.zip must beat."""
+    best = json.loads((run / "run_info.json").read_text()).get("best_validation_return")
+    path = run / "evaluations" / "evaluations.npz"
+    if path.exists():
+        try:
+            with np.load(path) as data:
+                eval_cb.evaluations_timesteps = [int(t) for t in data["timesteps"]]
+                eval_cb.evaluations_results = [list(r) for r in data["results"]]
+                eval_cb.evaluations_length = [list(r) for r in data["ep_lengths"]]
+        except Exception as exc:
+            raise ConfigError(f"--resume: cannot read {path} ({type(exc).__name__}: {exc})") from None
+        means = [float(np.mean(r)) for r in eval_cb.evaluations_results]
+        best = max([*means, *([best] if best is not None else [])], default=None)
+    if best is not None and (run / "best_model.zip").exists():
+        eval_cb.best_mean_reward = float(best)
+
 def train(
     algo: str,
     config_path: str | Path | None = None,
@@ -184,15 +288,22 @@ def train(
     """
     import torch
     from stable_baselines3.common.callbacks import CallbackList, EvalCallback
+    from stable_baselines3.common.monitor import ResultsWriter
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     cls = _algo_class(algo)
     torch.set_num_threads(1)  # 2 cores: one for torch, one for the env's physics kernel
     if resume is not None:
         run = Path(resume)
-        info = json.loads((run / "run_info.json").read_text()) if (run / "run_info.json").exists() else None
-        if info is None or not (run / CHECKPOINT).exists():
+        if not ((run / "run_info.json").exists() and (run / CHECKPOINT).exists()):
             raise FileNotFoundError(f"--resume {run}: no checkpoint there (need run_info.json and {CHECKPOINT})")
+        try:
+            info = json.loads((run / "run_info.json").read_text())
+            missing = [k for k in ("algo", "seed", "hyperparameters") if k not in info]
+            if missing:
+                raise KeyError(", ".join(missing))
+        except (ValueError, KeyError, TypeError) as exc:
+            raise ConfigError(f"--resume {run}: run_info.json is unreadable ({type(exc).__name__}: {exc})") from None
         if info["algo"] != algo:
             raise ConfigError(f"--resume {run} holds a {info['algo']} run, not {algo}")
         hp = info["hyperparameters"]
@@ -231,72 +342,98 @@ def train(
     checkpoint_freq = int(hp.get("checkpoint_freq", 20000))
 
     action_low = hp.get("action_low")
-    train_env = VecMonitor(_make_vec(n, env_config, action_low=action_low), filename=str(run / "monitor.csv"))
-    eval_env = VecMonitor(_make_vec(eval_episodes, env_config, VALIDATION_SEED, action_low))  # wrapped as train_env
-    if normalize:
-        if resume is not None and (run / CHECKPOINT_NORMALIZE).exists():
-            train_env = VecNormalize.load(str(run / CHECKPOINT_NORMALIZE), train_env)
-        else:
-            train_env = VecNormalize(train_env, gamma=hp.get("gamma", 0.99), **normalize_kwargs)
-        eval_env = VecNormalize(eval_env, training=False, norm_reward=False)
-    train_env.seed(seed)
-
-    kwargs = {k: _schedule(v) for k, v in hp.items() if k not in PROJECT_KEYS}
-    if resume is not None:
-        model = cls.load(str(run / CHECKPOINT), env=train_env, device="cpu")
-        if (run / CHECKPOINT_BUFFER).exists() and hasattr(model, "load_replay_buffer"):
-            model.load_replay_buffer(str(run / CHECKPOINT_BUFFER))
-    else:
-        model = cls(hp.get("policy", "MlpPolicy"), train_env, seed=seed, device="cpu", verbose=verbose,
-                    tensorboard_log=str(run / "tensorboard"), **kwargs)  # fmt: skip
-        source = None if hyperparameters is not None else str(config_path or default_config_path(algo))
-        resolved = {"algo": algo, "seed": seed, "hyperparameters": hp, "config_file": source,
-                    "packages": _package_versions(),
-                    "validation": {"seed": VALIDATION_SEED, "episodes": eval_episodes}}  # fmt: skip
-        (run / "config.yml").write_text(yaml.safe_dump({ENV_ID: hp}, sort_keys=False))
-        (run / "run_info.json").write_text(json.dumps(resolved, indent=2))
-
-    checkpoint_cb, save_checkpoint = make_checkpoint_callback(run, checkpoint_freq)
-    hook = None
-    if after_eval is not None:
-        from stable_baselines3.common.callbacks import BaseCallback
-
-        class AfterEval(BaseCallback):
-            def _on_step(self) -> bool:
-                return bool(after_eval(self.num_timesteps, float(self.parent.last_mean_reward)))
-
-        hook = AfterEval()
-    eval_cb = EvalCallback(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(1, eval_freq // n),
-                           best_model_save_path=str(run), log_path=str(run / "evaluations"), deterministic=True,
-                           callback_after_eval=hook, verbose=0)  # fmt: skip
-    remaining = n_steps_total - model.num_timesteps
-    start = time.perf_counter()
-    interrupted = False
+    # Every env, monitor file and TensorBoard writer opened here is closed in the ``finally`` below, on
+    # every path (done, pruned, Ctrl-C, an exception): a leaked monitor.csv handle made a later test fail.
+    opened: list[Any] = []
+    model = None
+    started = False  # whether learning began: a run that fails before that leaves no folder behind
     try:
-        if remaining > 0:
-            model.learn(remaining, callback=CallbackList([checkpoint_cb, eval_cb]), progress_bar=progress_bar,
-                        reset_num_timesteps=resume is None, tb_log_name=algo)  # fmt: skip
-    except KeyboardInterrupt:
-        interrupted = True
-    save_checkpoint(model, run)
-    stopped_early = model.num_timesteps < n_steps_total and not interrupted
-    if not interrupted and not np.isfinite(eval_cb.best_mean_reward):  # a budget below eval_freq: validate once
-        from stable_baselines3.common.evaluation import evaluate_policy
-        from stable_baselines3.common.vec_env import sync_envs_normalization
+        train_env = VecMonitor(_make_vec(n, env_config, action_low=action_low))
+        opened.append(train_env)
+        # append to the monitor file on resume: the episodes before the interruption stay in it
+        train_env.results_writer = ResultsWriter(str(run / "monitor.csv"), header={"t_start": train_env.t_start},
+                                                 override_existing=resume is None or not (run / "monitor.csv").exists())
+        eval_env = VecMonitor(_make_vec(eval_episodes, env_config, VALIDATION_SEED, action_low))  # wrapped as train_env
+        opened.append(eval_env)
+        if normalize:
+            if resume is not None and (run / CHECKPOINT_NORMALIZE).exists():
+                train_env = _load_normalize(run / CHECKPOINT_NORMALIZE, train_env)
+            else:
+                train_env = VecNormalize(train_env, gamma=hp.get("gamma", 0.99), **normalize_kwargs)
+            eval_env = VecNormalize(eval_env, training=False, norm_reward=False)
+        train_env.seed(seed)
 
-        if normalize:
-            sync_envs_normalization(train_env, eval_env)
-        eval_cb.best_mean_reward, _ = evaluate_policy(model, eval_env, n_eval_episodes=eval_episodes)
-        _atomic_save(model.save, run / "best_model.zip")
-    if not interrupted:
-        _atomic_save(model.save, run / "final_model.zip")
-        if normalize:
-            _atomic_save(model.get_vec_normalize_env().save, run / "vecnormalize.pkl")
-    elapsed = time.perf_counter() - start
-    summary = json.loads((run / "run_info.json").read_text())
-    best = float(eval_cb.best_mean_reward) if eval_cb.best_mean_reward > -np.inf else None
-    summary.update({"num_timesteps": int(model.num_timesteps), "wall_seconds": elapsed, "interrupted": interrupted,
-                    "stopped_early": stopped_early, "best_validation_return": best})  # fmt: skip
-    (run / "run_info.json").write_text(json.dumps(summary, indent=2))
+        kwargs = {k: _schedule(v) for k, v in hp.items() if k not in PROJECT_KEYS}
+        if resume is not None:
+            model = _load_checkpoint(cls, run, train_env)
+        else:
+            try:
+                model = cls(hp.get("policy", "MlpPolicy"), train_env, seed=seed, device="cpu", verbose=verbose,
+                            tensorboard_log=str(run / "tensorboard"), **kwargs)  # fmt: skip
+            except (AssertionError, TypeError, ValueError) as exc:  # SB3 checks some values only here
+                raise ConfigError(f"{algo} rejected the hyperparameters: {exc}") from None
+            source = None if hyperparameters is not None else str(config_path or default_config_path(algo))
+            resolved = {"algo": algo, "seed": seed, "hyperparameters": hp, "config_file": source,
+                        "packages": _package_versions(),
+                        "validation": {"seed": VALIDATION_SEED, "episodes": eval_episodes}}  # fmt: skip
+            (run / "config.yml").write_text(yaml.safe_dump({ENV_ID: hp}, sort_keys=False))
+            (run / "run_info.json").write_text(json.dumps(resolved, indent=2))
+
+        checkpoint_cb, save_checkpoint = make_checkpoint_callback(run, checkpoint_freq)
+        hook = None
+        if after_eval is not None:
+            from stable_baselines3.common.callbacks import BaseCallback
+
+            class AfterEval(BaseCallback):
+                def _on_step(self) -> bool:
+                    return bool(after_eval(self.num_timesteps, float(self.parent.last_mean_reward)))
+
+            hook = AfterEval()
+        eval_cb = EvalCallback(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(1, eval_freq // n),
+                               best_model_save_path=str(run), log_path=str(run / "evaluations"), deterministic=True,
+                               callback_after_eval=hook, verbose=0)  # fmt: skip
+        if resume is not None:
+            _restore_validation_history(eval_cb, run)
+        remaining = n_steps_total - model.num_timesteps
+        start = time.perf_counter()
+        interrupted = False
+        started = True
+        try:
+            if remaining > 0:
+                model.learn(remaining, callback=CallbackList([checkpoint_cb, eval_cb]), progress_bar=progress_bar,
+                            reset_num_timesteps=resume is None, tb_log_name=algo)  # fmt: skip
+        except KeyboardInterrupt:
+            interrupted = True
+        save_checkpoint(model, run)
+        stopped_early = model.num_timesteps < n_steps_total and not interrupted
+        if not interrupted and not np.isfinite(eval_cb.best_mean_reward):  # a budget below eval_freq: validate once
+            from stable_baselines3.common.evaluation import evaluate_policy
+            from stable_baselines3.common.vec_env import sync_envs_normalization
+
+            if normalize:
+                sync_envs_normalization(train_env, eval_env)
+            eval_cb.best_mean_reward, _ = evaluate_policy(model, eval_env, n_eval_episodes=eval_episodes)
+            _atomic_save(model.save, run / "best_model.zip")
+        if not interrupted:
+            _atomic_save(model.save, run / "final_model.zip")
+            if normalize:
+                _atomic_save(model.get_vec_normalize_env().save, run / "vecnormalize.pkl")
+        elapsed = time.perf_counter() - start
+        summary = json.loads((run / "run_info.json").read_text())
+        best = float(eval_cb.best_mean_reward) if eval_cb.best_mean_reward > -np.inf else None
+        if resume is not None:  # wall time over all sessions of the run
+            elapsed += float(summary.get("wall_seconds") or 0.0)
+        summary.update({"num_timesteps": int(model.num_timesteps), "wall_seconds": elapsed, "interrupted": interrupted,
+                        "stopped_early": stopped_early, "best_validation_return": best})  # fmt: skip
+        (run / "run_info.json").write_text(json.dumps(summary, indent=2))
+    except BaseException:
+        if resume is None and not started:
+            shutil.rmtree(run, ignore_errors=True)
+        raise
+    finally:
+        if model is not None and getattr(model, "_logger", None) is not None:
+            model.logger.close()  # the TensorBoard event file
+        for env in opened:
+            env.close()
     summary["run_dir"] = str(run)
     return summary

@@ -33,7 +33,8 @@ def _register() -> None:
             id="MRQuarterCar-v0",
             entry_point="mr_suspension_env.env:MRQuarterCarEnv",
             vector_entry_point="mr_suspension_env.vector_env:MRQuarterCarVectorEnv",
-            max_episode_steps=1000,
+            # no TimeLimit: the env truncates itself after episode_duration × control_frequency steps, so a
+            # config with another rate or duration keeps its episode length
         )
 
 

@@ -15,6 +15,7 @@ from numba import njit
 from scipy import signal
 
 from . import kernel
+from .config import episode_steps
 from .metrics import wk_sos
 from .params import MRDamperParams, PassiveDamperParams, VehicleParams
 from .quarter_car import QuarterCar
@@ -100,7 +101,7 @@ class CarBatch:
         self.static_load = self.car.vehicle.static_tire_load
         self.preview = int(cfg["observation"]["preview_steps"])
         # Road buffer: one episode (plus the preview) ahead; refilled in place if an episode runs longer.
-        self.chunk_steps = max(1, round(cfg["episode_duration"] * cfg["control_frequency"]))
+        self.chunk_steps = episode_steps(cfg)
         self.buf_len = 2 * self.m * (self.chunk_steps + self.preview) + 1
         self.road_buf = np.zeros((n, self.buf_len))
         self.buf_t0 = np.zeros(n)  # time of each row's first sample

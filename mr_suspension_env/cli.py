@@ -141,8 +141,9 @@ def cmd_response(args: argparse.Namespace) -> int:
 
 def cmd_tune_baselines(args: argparse.Namespace) -> int:
     from agents import tuning
+    from agents.baselines import BASELINES_FILE
 
-    out = Path(args.out)
+    out = Path(args.out) if args.out else BASELINES_FILE
     if args.episodes < 1:
         raise CLIError(f"--episodes must be at least 1, got {args.episodes}")
     refuse_overwrite([out], args.force)
@@ -393,7 +394,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--episodes", type=int, default=64, help="training-road episodes per candidate (default 64)")
     p.add_argument("--seed", type=int, default=7, help="seed of the tuning roads (default 7)")
     p.add_argument("--controllers", nargs="*", help="subset to tune (default: all)")
-    p.add_argument("--out", default="configs/baselines.yml", help="YAML file (default configs/baselines.yml)")
+    p.add_argument("--out", help="YAML file (default: configs/baselines.yml, the file make_controller reads)")
     p.add_argument("--force", action="store_true", help="overwrite an existing file")
     p.set_defaults(func=cmd_tune_baselines)
 

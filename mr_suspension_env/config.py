@@ -25,13 +25,20 @@ from .roads import ISO8608_CLASSES
 DEFAULT_REWARD_WEIGHTS = {"acc": 1.0, "sws": 100.0, "dtl": 30.0}
 
 
+def episode_steps(cfg: Mapping[str, Any]) -> int:
+    """Control steps in one episode: ``episode_duration × control_frequency``, the one source of the step
+    limit (the env truncates itself there; the vector env, the SB3 adapter, training and evaluation read
+    it from here)."""
+    return max(1, round(cfg["episode_duration"] * cfg["control_frequency"]))
+
+
 def default_config() -> dict[str, Any]:
     """Every configuration key with its default value."""
     return {
         "damper": "mr",  # "mr" or "passive" (the passive car ignores the action)
         "control_frequency": 100.0,  # Hz, policy rate; the command is held over each control step
         "substeps": 2,  # physics substeps per control step (5 ms at 100 Hz: the accuracy-tested default)
-        "episode_duration": 10.0,  # s of road drawn per episode (the step limit is TimeLimit's)
+        "episode_duration": 10.0,  # s per episode: the env truncates after episode_steps(config) steps
         "road": None,  # None: draw from road_sampler each episode; else a road spec (see roads_from_spec)
         "road_sampler": {
             "classes": ["A", "B", "C", "D"],

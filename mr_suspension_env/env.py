@@ -11,7 +11,7 @@ from gymnasium import spaces
 
 from . import kernel
 from .batch import CarBatch, build_sampler, road_from_spec
-from .config import default_config, merge_config
+from .config import default_config, episode_steps, merge_config
 from .fast_box import FastBox
 from .simulate import SimulationDiverged
 
@@ -88,7 +88,9 @@ class MRQuarterCarEnv(gym.Env):
 
     ## Episode End
 
-    Truncation by `TimeLimit` after `max_episode_steps` (1000 = 10 s at 100 Hz). Termination only if
+    Truncation after `episode_duration × control_frequency` steps (1000 = 10 s at 100 Hz), by the env
+    itself (no `TimeLimit` wrapper), so another control rate keeps the episode's duration; the
+    env's `max_episode_steps` holds the number. Termination only if
     `terminate_on_bump_stop` is set and |SWS| exceeds `sws_limit`. A diverged simulation (never seen;
     guarded anyway) raises `SimulationDiverged`.
 
@@ -131,6 +133,7 @@ class MRQuarterCarEnv(gym.Env):
         self._volts = np.zeros(1)
         self._sws_limit = float(self.config["reward"]["sws_limit"])
         self._terminate_on_bump_stop = bool(self.config["terminate_on_bump_stop"])
+        self.max_episode_steps = episode_steps(self.config)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
@@ -169,7 +172,8 @@ class MRQuarterCarEnv(gym.Env):
         obs = self._batch.observations(self.np_random)[0]
         if self.render_mode == "human":
             self.render()
-        return obs, float(self._batch.reward[0]), terminated, False, info
+        truncated = bool(self._batch.steps[0] >= self.max_episode_steps) and not terminated
+        return obs, float(self._batch.reward[0]), terminated, truncated, info
 
     def _info(self, voltage: float | None) -> dict[str, Any]:
         b = self._batch

@@ -41,7 +41,7 @@ class SB3VecEnv(VecEnv):
         self._actions: np.ndarray | None = None
 
     @classmethod
-    def make(cls, num_envs: int, config: dict[str, Any] | None = None, max_episode_steps: int = 1000,
+    def make(cls, num_envs: int, config: dict[str, Any] | None = None, max_episode_steps: int | None = None,
              reset_seed: int | None = None, action_low: float | None = None) -> SB3VecEnv:  # fmt: skip
         venv = MRQuarterCarVectorEnv(num_envs, config=config, max_episode_steps=max_episode_steps)
         return cls(venv, reset_seed, action_low)

@@ -23,7 +23,7 @@ from numba import njit
 
 from . import kernel
 from .batch import CarBatch, build_sampler, road_from_spec
-from .config import default_config, merge_config
+from .config import default_config, episode_steps, merge_config
 from .fast_box import FastBox
 from .simulate import SimulationDiverged
 
@@ -39,7 +39,7 @@ class MRQuarterCarVectorEnv(VectorEnv):
         self,
         num_envs: int = 1,
         config: dict[str, Any] | None = None,
-        max_episode_steps: int | None = 1000,
+        max_episode_steps: int | None = None,
         render_mode: str | None = None,
     ) -> None:
         if not (isinstance(num_envs, (int, np.integer)) and num_envs >= 1):
@@ -47,12 +47,14 @@ class MRQuarterCarVectorEnv(VectorEnv):
         if max_episode_steps is not None and not (
             isinstance(max_episode_steps, (int, np.integer)) and max_episode_steps >= 1
         ):
-            raise ValueError(f"max_episode_steps must be a positive integer or None, got {max_episode_steps!r}")
+            raise ValueError(f"max_episode_steps must be a positive integer or None (the config's episode length), "
+                             f"got {max_episode_steps!r}")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.num_envs = int(num_envs)
         self.config = merge_config(default_config(), config)
-        self.max_episode_steps = max_episode_steps
+        # None: the config's episode length (episode_duration × control_frequency), as the single env
+        self.max_episode_steps = episode_steps(self.config) if max_episode_steps is None else int(max_episode_steps)
         self.render_mode = render_mode
         self._batch = CarBatch(self.config, self.num_envs)
         self._sampler = build_sampler(self.config)
@@ -134,10 +136,7 @@ class MRQuarterCarVectorEnv(VectorEnv):
             terminated = np.abs(b.channel("sws")) > self.config["reward"]["sws_limit"]
         else:
             terminated = np.zeros(self.num_envs, dtype=np.bool_)
-        if self.max_episode_steps is None:
-            truncated = np.zeros(self.num_envs, dtype=np.bool_)
-        else:
-            truncated = (b.steps >= self.max_episode_steps) & ~terminated
+        truncated = (b.steps >= self.max_episode_steps) & ~terminated
         volts = b._volts[:, 0]  # as applied (zero for the passive car)
         obs = b.observations(self._noise_rng)
         info = self._step_info(volts)

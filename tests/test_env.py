@@ -18,7 +18,7 @@ def test_registration_works_without_prior_import_and_is_idempotent():
     code = (
         "import gymnasium as gym; env = gym.make('mr_suspension_env:MRQuarterCar-v0'); "
         "import importlib, mr_suspension_env; importlib.reload(mr_suspension_env); "
-        "print(env.spec.max_episode_steps, env.action_space, env.observation_space.shape)"
+        "print(env.unwrapped.max_episode_steps, env.action_space, env.observation_space.shape)"
     )
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr

@@ -1,4 +1,5 @@
 import csv
+import io
 import json
 import re
 import subprocess
@@ -29,7 +30,7 @@ def test_writes_every_file_with_the_right_columns(small_run):
 
     for name in ("metrics.csv", "metrics.json", "report.md", "tradeoff.png", "bar_acc_aw.png", "force_velocity.png"):
         assert (small_run / name).exists(), name
-    rows = list(csv.DictReader((small_run / "metrics.csv").open()))
+    rows = list(csv.DictReader(io.StringIO((small_run / "metrics.csv").read_text())))
     assert len(rows) == 2 * 3  # policies × seeds
     fs, load = 100.0, 2707.0
     expected = set(metrics.episode_metrics(np.ones(10), np.ones(10), np.ones(10), np.ones(10), np.ones(10),
@@ -40,7 +41,7 @@ def test_writes_every_file_with_the_right_columns(small_run):
 
 
 def test_report_numbers_equal_the_csv(small_run):
-    rows = list(csv.DictReader((small_run / "metrics.csv").open()))
+    rows = list(csv.DictReader(io.StringIO((small_run / "metrics.csv").read_text())))
     report = (small_run / "report.md").read_text()
     for policy in ("passive", "skyhook"):
         line = next(ln for ln in report.splitlines() if ln.startswith(f"| {policy} |"))
@@ -92,7 +93,8 @@ def test_a_trained_model_is_evaluated_like_a_baseline(tmp_path):
         "--policies", "passive", str(run), "--scenarios", "paper-step", "--seeds", "1", "--out", str(out)
     )
     assert res.returncode == 0, res.stderr
-    assert {r["policy"] for r in csv.DictReader((out / "metrics.csv").open())} == {"passive", "ppo:ok"}
+    rows = csv.DictReader(io.StringIO((out / "metrics.csv").read_text()))
+    assert {r["policy"] for r in rows} == {"passive", "ppo:ok"}
 
 
 def test_existing_output_is_not_replaced_without_force(tmp_path):

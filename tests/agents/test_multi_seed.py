@@ -1,6 +1,7 @@
 """train.py --seeds ... --workers K, and evaluate.py on the seed set."""
 
 import csv
+import io
 import json
 import re
 import subprocess
@@ -81,7 +82,7 @@ def test_evaluate_reports_the_spread_across_seeds(seed_set):
     res = cli("evaluate.py", "--policies", "passive", str(tmp / "set"), "--scenarios", "iso-C-20", "paper-step",
               "--seeds", "2", "--out", str(out))  # fmt: skip
     assert res.returncode == 0, res.stderr
-    rows = list(csv.DictReader((out / "metrics.csv").open()))
+    rows = list(csv.DictReader(io.StringIO((out / "metrics.csv").read_text())))
     mine = [r for r in rows if r["policy"] == "ppo:set"]
     assert len(mine) == 2 * 2 * 2  # training seeds × scenarios × evaluation seeds
     assert {r["train_seed"] for r in mine} == {"3", "5"} and {

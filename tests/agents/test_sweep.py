@@ -2,6 +2,7 @@
 worker's trial retried, bad storage URLs. Trials train PPO for a few hundred steps."""
 
 import csv
+import io
 import json
 import os
 import signal
@@ -104,7 +105,7 @@ def test_tiny_sweep_on_sqlite_completes_and_writes_the_best_config(tiny):
     assert hp["learning_rate"] == f"lin_{best.params['learning_rate']!r}"
     assert hp["n_epochs"] == best.params["n_epochs"]
     assert json.dumps(hp["policy_kwargs"]["net_arch"]) == best.params["policy_kwargs.net_arch"]
-    rows = list(csv.DictReader((run / "ppo-sweep" / "trials.csv").open()))
+    rows = list(csv.DictReader(io.StringIO((run / "ppo-sweep" / "trials.csv").read_text())))
     assert [int(r["number"]) for r in rows] == [0, 1, 2] and all(r["state"] == "COMPLETE" for r in rows)
     for t in trials:  # each trial is a normal run folder
         info = json.loads((run / "ppo-sweep" / f"trial_{t.number:04d}" / "run_info.json").read_text())
@@ -189,7 +190,7 @@ def test_a_killed_worker_leaves_the_study_usable_and_its_trial_is_retried(tiny):
     assert retry[0].params == killed.params == trials[killed.number].params
     assert sum(t.state.name == "COMPLETE" for t in trials) == 3
     assert (tiny / "w1" / "ppo-sweep" / f"trial_{killed.number:04d}").is_dir()  # the killed trial's files kept
-    rows = list(csv.DictReader((tiny / "w2" / "ppo-sweep" / "trials.csv").open()))
+    rows = list(csv.DictReader(io.StringIO((tiny / "w2" / "ppo-sweep" / "trials.csv").read_text())))
     assert any(r["retry_of"] == str(killed.number) for r in rows)
     best = yaml.safe_load((tiny / "w2" / "ppo-sweep" / "best_config.yml").read_text())
     assert "MRQuarterCar-v0" in best
