@@ -65,3 +65,84 @@ def test_an_existing_run_folder_is_not_clobbered(tmp_path):
     res = train_cli("--algo", "ppo", "--timesteps", "100", "--run-dir", str(run))
     assert res.returncode == 2 and "--force" in res.stderr
     assert (run / "final_model.zip").read_text() == "precious"
+
+
+def _tiny_ppo(**extra):
+    from agents.training import load_hyperparameters
+
+    return {**load_hyperparameters("ppo"), "n_timesteps": 1024, "n_envs": 2, "n_steps": 64, "batch_size": 64,
+            "n_epochs": 1, "eval_freq": 128, "eval_episodes": 2, "checkpoint_freq": 128,
+            "policy_kwargs": {"net_arch": [8]}, "env_config": {"episode_duration": 1.0}, **extra}  # fmt: skip
+
+
+def _monitor_rows(run):
+    lines = (run / "monitor.csv").read_text().splitlines()
+    return [line for line in lines[2:] if line]  # after the JSON line and the column names
+
+
+def test_resume_after_an_interruption_loses_no_history_and_keeps_the_best_model(tmp_path):
+    import numpy as np
+
+    from agents.training import train
+
+    run = tmp_path / "run"
+    evals = []
+
+    def stop_at_third(step, mean_return):
+        evals.append(mean_return)
+        if len(evals) == 3:
+            raise KeyboardInterrupt
+        return True
+
+    first = train("ppo", hyperparameters=_tiny_ppo(), run_dir=run, progress_bar=False, after_eval=stop_at_third)
+    assert first["interrupted"] and first["best_validation_return"] == max(evals)
+    before_rows = _monitor_rows(run)
+    best_before = (run / "best_model.zip").read_bytes()
+    with np.load(run / "evaluations" / "evaluations.npz") as data:
+        k = len(data["timesteps"])
+    assert k == 3 and before_rows
+
+    second = train("ppo", resume=run, progress_bar=False)
+    assert not second["interrupted"] and second["num_timesteps"] >= 1024
+    with np.load(run / "evaluations" / "evaluations.npz") as data:
+        steps, means = data["timesteps"], data["results"].mean(axis=1)
+    assert len(steps) > k and np.all(np.diff(steps) > 0)  # the first part is still there, then the rest
+    assert np.allclose(means[:k], evals)
+    assert second["best_validation_return"] == max(means)  # the best over the whole run, not the resumed part
+    beaten = max(means[k:]) > max(means[:k])
+    assert ((run / "best_model.zip").read_bytes() != best_before) == beaten  # replaced only by a better one
+    after_rows = _monitor_rows(run)
+    assert after_rows[: len(before_rows)] == before_rows and len(after_rows) > len(before_rows)
+    assert json.loads((run / "run_info.json").read_text())["best_validation_return"] == max(means)
+
+
+CTRL_C = """
+import os, signal, sys
+from agents import train_cli, training
+
+real = training._atomic_save
+pressed = []
+
+def atomic_save(save, path):  # the user presses Ctrl-C once, right after the first checkpoint
+    real(save, path)
+    if path.name == training.CHECKPOINT and not pressed:
+        pressed.append(path)
+        os.kill(os.getpid(), signal.SIGINT)
+
+training._atomic_save = atomic_save
+sys.exit(train_cli.main(sys.argv[1:]))
+"""
+
+
+def test_ctrl_c_saves_a_checkpoint_and_exits_130(tmp_path):
+    import yaml
+
+    run = tmp_path / "run"
+    (tmp_path / "ppo.yml").write_text(yaml.safe_dump({"MRQuarterCar-v0": _tiny_ppo(n_timesteps=10**7)}))
+    res = subprocess.run([sys.executable, "-c", CTRL_C, "--no-progress", "--algo", "ppo", "--config",
+                          str(tmp_path / "ppo.yml"), "--run-dir", str(run)], capture_output=True, text=True,
+                         timeout=120, cwd=ROOT)  # fmt: skip
+    assert res.returncode == 130, res.stderr
+    assert f"--resume {run}" in res.stderr and (run / "checkpoint.zip").exists()
+    info = json.loads((run / "run_info.json").read_text())
+    assert info["interrupted"] is True and info["num_timesteps"] < 10**7
