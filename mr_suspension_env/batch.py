@@ -7,6 +7,7 @@ are thin: they validate actions, seed, and keep Gymnasium's bookkeeping.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -43,6 +44,7 @@ FULL_STATE_OBS = (  # then the road height x_r (bound ROAD_BOUND), after the opt
 )
 DAMPER_FORCE_BOUND = 1e6  # N
 ROAD_BOUND = 20.0  # m, road height (also each preview sample)
+BUFFER_STEPS = 20_000  # control steps of road held ahead per car; longer episodes refill the buffer
 PAPER_ROADS = {"paper-harmonic": lambda: HarmonicRoad(0.1, 1.0), "paper-step": lambda: StepRoad(0.1, 0.0)}
 
 
@@ -101,7 +103,8 @@ class CarBatch:
         self.static_load = self.car.vehicle.static_tire_load
         self.preview = int(cfg["observation"]["preview_steps"])
         # Road buffer: one episode (plus the preview) ahead; refilled in place if an episode runs longer.
-        self.chunk_steps = episode_steps(cfg)
+        # (at most BUFFER_STEPS control steps, so a long or finely sampled episode cannot take unbounded memory)
+        self.chunk_steps = min(episode_steps(cfg), BUFFER_STEPS)
         self.buf_len = 2 * self.m * (self.chunk_steps + self.preview) + 1
         self.road_buf = np.zeros((n, self.buf_len))
         self.buf_t0 = np.zeros(n)  # time of each row's first sample
@@ -223,6 +226,15 @@ class CarBatch:
                              self._refill_due)  # fmt: skip
         return np.nonzero(self._bad >= 0)[0] if n_bad else _NO_CARS
 
+    def divergence_message(self, i: int) -> str:
+        """Why car ``i`` was flagged by :meth:`step`, with what a user needs to find the cause."""
+        if self._bad[i] == NONFINITE_OUTPUT:
+            return (f"car {i}: the observation or reward became non-finite at t={self.steps[i] * self.dt:.6g} s "
+                    f"(observation {self.obs[i].tolist()}, reward {float(self.reward[i])!r}) while the state stayed finite; "
+                    f"check the reward scales and weights (reward.a_ref, reward.weights) and the road's size")
+        return (f"car {i}: state became non-finite at t={self.steps[i] * self.dt:.6g} s on {self.roads[i]!r}; last "
+                f"finite state [x_B, v_B, x_W, v_W, y, z, U] = {self.states[i].tolist()}")
+
     def observations(self, rng: np.random.Generator | None = None) -> np.ndarray:
         """(n, obs_dim) float32 observations of the current records (with sensor noise if configured)."""
         if self.noise_std is None or rng is None:
@@ -237,6 +249,9 @@ class CarBatch:
 
 
 _NO_CARS = np.zeros(0, dtype=np.int64)
+# The code a car's entry in ``step``'s bad list gets when its state is finite but its observation or
+# reward is not (kernel divergence codes are substep indices, far below it).
+NONFINITE_OUTPUT = np.iinfo(np.int64).max
 _A_BODY, _SWS, _DTL = _K["a_body"], _K["sws"], _K["dtl"]
 
 
@@ -281,4 +296,15 @@ def _finish_step(record, road_buf, offsets, steps, bad, two_m, record_cols, road
         terms[i, 2] = t2 * t2
         reward[i] = -(weights[0] * terms[i, 0] + weights[1] * terms[i, 1] + weights[2] * terms[i, 2])
     _observe_into(record, road_buf, offsets, np.arange(n), record_cols, road_obs, preview, two_m, obs)
+    # A finite float64 state can still give an observation beyond float32 or a reward beyond float64
+    # (huge scales or weights): nothing non-finite may leave the env, so such a car is flagged too.
+    for i in range(n):
+        if bad[i] >= 0:
+            continue
+        ok = math.isfinite(reward[i])
+        for c in range(obs.shape[1]):
+            ok = ok and math.isfinite(obs[i, c])
+        if not ok:
+            bad[i] = NONFINITE_OUTPUT
+            n_bad += 1
     return n_bad

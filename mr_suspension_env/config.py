@@ -13,7 +13,7 @@ from dataclasses import fields
 from typing import Any
 
 from .params import MRDamperParams, PassiveDamperParams, VehicleParams
-from .quarter_car import DAMPER_NAMES
+from .quarter_car import DAMPER_NAMES, QuarterCar
 from .roads import ISO8608_CLASSES
 
 # Reward weights (see MRQuarterCarEnv's docstring, "Rewards"): each term is normalised by a physical
@@ -145,6 +145,11 @@ def validate_config(cfg: Mapping[str, Any]) -> None:
         raise ValueError(f"config 'reward.weights' must give exactly {sorted(DEFAULT_REWARD_WEIGHTS)}, got {weights!r}")
     for name in DEFAULT_REWARD_WEIGHTS:
         _number(cfg, f"reward.weights.{name}", non_negative=True)
+    for name, scale in (("acc", "a_ref"), ("sws", "sws_limit")):  # a term is weight·(x/scale)²
+        w, s = cfg["reward"]["weights"][name], cfg["reward"][scale]
+        if not (math.isfinite(w / s**2) if s**2 > 0 else w == 0):
+            raise ValueError(f"config 'reward.{scale}' ({s!r}) with reward.weights.{name} ({w!r}) overflows the reward "
+                             f"term: weight/{scale}² must be a finite number")
     if cfg["reward"]["acc_weighting"] not in ("none", "wk"):
         raise ValueError(
             f"config 'reward.acc_weighting' must be 'none' or 'wk', got {cfg['reward']['acc_weighting']!r}"
@@ -181,7 +186,12 @@ def validate_config(cfg: Mapping[str, Any]) -> None:
             cls(**cfg[section])
         except (TypeError, ValueError) as exc:
             raise ValueError(f"config {section!r}: {exc}") from None
-    damper = MRDamperParams(**cfg["mr_damper"])
+    car = QuarterCar(vehicle=VehicleParams(**cfg["vehicle"]), damper=cfg["damper"],
+                     mr=MRDamperParams(**cfg["mr_damper"]), passive=PassiveDamperParams(**cfg["passive_damper"]))
+    m = int(cfg["substeps"])
+    car.check_substep(1.0 / (cfg["control_frequency"] * m),
+                      f"config 'substeps' ({m} at control_frequency {cfg['control_frequency']!r} Hz)")
+    damper = car.mr
     if cfg["damper"] == "mr" and not damper.v_min <= cfg["initial_voltage"] <= damper.v_max:
         raise ValueError(f"config 'initial_voltage' ({cfg['initial_voltage']!r}) must be within the damper's "
                          f"[{damper.v_min}, {damper.v_max}] V")  # fmt: skip

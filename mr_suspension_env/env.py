@@ -162,11 +162,7 @@ class MRQuarterCarEnv(gym.Env):
         self._volts[0] = min(max(v, self.v_min), self.v_max)
         bad = self._batch.step(self._volts)
         if bad.size:
-            b = self._batch
-            raise SimulationDiverged(
-                f"state became non-finite at t={b.steps[0] * b.dt:.6g} s on {self.road!r}; last finite state "
-                f"[x_B, v_B, x_W, v_W, y, z, U] = {b.states[0].tolist()}"
-            )
+            raise SimulationDiverged(self._batch.divergence_message(0).removeprefix("car 0: "))
         info = self._info(float(self._batch._volts[0, 0]))
         terminated = self._terminate_on_bump_stop and abs(info["sws"]) > self._sws_limit
         obs = self._batch.observations(self.np_random)[0]
@@ -211,9 +207,11 @@ class MRQuarterCarEnv(gym.Env):
 def _single_action(action) -> float:
     """The one voltage of an action (scalar or shape (1,)); non-finite raises naming it."""
     try:
-        arr = np.asarray(action, dtype=np.float64)
+        arr = np.asarray(action)
     except (TypeError, ValueError):
         raise ValueError(f"action must be a number (volts), got {action!r}") from None
+    if arr.dtype.kind not in "iuf":  # True or "1.5" would pass as numbers under a float conversion
+        raise ValueError(f"action must be a number (volts), got {action!r}")
     if arr.size != 1:
         raise ValueError(f"action must hold one voltage, got shape {arr.shape}")
     v = float(arr.reshape(-1)[0])

@@ -20,6 +20,7 @@ from . import kernel
 from .params import MRDamperParams, PassiveDamperParams, VehicleParams
 
 DAMPER_NAMES = ("mr", "passive")
+DEFAULT_MAX_SUBSTEP = 0.005  # s; the accuracy tests hold at this substep (see tests/test_accuracy.py)
 
 
 @dataclass(frozen=True)
@@ -79,6 +80,70 @@ class QuarterCar:
         state[6] = voltage
         return state
 
+    # --- can the fixed-step integrator resolve this car? ------------------------------------------
+    def linear_rates(self) -> np.ndarray:
+        """Eigenvalues (1/s) of the car linearised about rest, over x_B, v_B, x_W, v_W and y, at the
+        lowest and the highest voltage. z is left out: the kernel maps it exactly (it never limits the
+        step), and so is the voltage filter."""
+        volts = (self.v_min, self.v_max) if self.damper == "mr" else (0.0,)
+        rates = []
+        for u in volts:
+            rest = self.initial_state(u)
+            jac = np.empty((5, 5))
+            for j in range(5):
+                step = np.zeros(kernel.N_STATE)
+                step[j] = 1.0  # the rhs is linear in these states once z is frozen: an exact difference
+                jac[:, j] = (self.rhs(rest + step, u, 0.0) - self.rhs(rest, u, 0.0))[:5]
+            rates.append(np.linalg.eigvals(jac))
+        return np.concatenate(rates)
+
+    def check_substep(self, h: float, knob: str) -> None:
+        """Raise ``ValueError`` when RK4 with substep ``h`` is unstable on one of :meth:`linear_rates`
+        (it would blow up to inf within a few steps), naming the parameters of that mode and the
+        substep that would do; ``knob`` says how the caller sets the substep."""
+        rates = self.linear_rates()
+        worst = rates[np.argmax(np.abs(rates))]
+        if _rk4_stable(rates * h):
+            return
+        lo, hi = h, h
+        while not _rk4_stable(rates * lo):
+            lo *= 0.5
+        for _ in range(40):  # bisect for the largest stable substep
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if _rk4_stable(rates * mid) else (lo, mid)
+        ok = lo
+        v = self.vehicle
+        modes = {  # rough size of each mode, to name the parameters behind the stiffest one
+            f"vehicle.tire_stiffness={v.tire_stiffness!r} on vehicle.wheel_mass={v.wheel_mass!r}":
+                math.sqrt((v.spring_stiffness + v.tire_stiffness) / v.wheel_mass),
+            f"vehicle.spring_stiffness={v.spring_stiffness!r} on vehicle.body_mass={v.body_mass!r}":
+                math.sqrt(v.spring_stiffness / v.body_mass) + math.sqrt(v.spring_stiffness / v.wheel_mass),
+            self._damping_description(): self._damping_rate(),
+        }  # fmt: skip
+        if _rk4_stable(rates * DEFAULT_MAX_SUBSTEP):  # the car is ordinary: the substep is what is off
+            raise ValueError(f"{knob} gives {h * 1e3:.4g} ms substeps, too long for RK4 on the car's stiffest mode "
+                             f"({abs(worst):.4g} 1/s); they must be at most {ok * 1e3:.3g} ms")
+        culprit = min(modes, key=lambda k: abs(math.log(modes[k] / abs(worst))))
+        raise ValueError(
+            f"{culprit} gives a mode of {abs(worst):.4g} 1/s that RK4 with {h * 1e3:.4g} ms substeps cannot "
+            f"resolve (unstable); {knob} must give substeps of at most {ok * 1e3:.3g} ms"
+        )
+
+    def _damping_rate(self) -> float:
+        v = self.vehicle
+        if self.damper == "passive":
+            c = self.passive.damping
+        else:
+            c0, c1 = self.mr.c0(self.v_max), self.mr.c1(self.v_max)
+            c = c0 * c1 / (c0 + c1) + c0  # the series c0–c1 path and the internal c0 branch
+        return c / v.wheel_mass + c / v.body_mass
+
+    def _damping_description(self) -> str:
+        if self.damper == "passive":
+            return f"passive_damper.damping={self.passive.damping!r}"
+        d = self.mr
+        return f"mr_damper c0a={d.c0a!r}, c0b={d.c0b!r}, c1a={d.c1a!r}, c1b={d.c1b!r}"
+
     # --- reference right-hand side (plain Python; for scipy's solvers and the tests) -----------------
     def rhs(self, state: np.ndarray, voltage: float, x_road: float) -> np.ndarray:
         """d/dt of the 7-entry state, written straight from eqs. 20–29 (no stiffness tricks)."""
@@ -118,3 +183,9 @@ class QuarterCar:
             for name, value in zip(kernel.OUTPUT_NAMES, row, strict=True):
                 cols[name].append(value)
         return {name: np.asarray(values) for name, values in cols.items()}
+
+
+def _rk4_stable(w: np.ndarray) -> bool:
+    """Whether every ``w = λh`` lies in RK4's stability region |1 + w + w²/2 + w³/6 + w⁴/24| ≤ 1."""
+    r = 1 + w + w**2 / 2 + w**3 / 6 + w**4 / 24
+    return bool(np.all(np.abs(r) <= 1.0 + 1e-12))

@@ -10,10 +10,8 @@ from pathlib import Path
 import numpy as np
 
 from . import kernel
-from .quarter_car import QuarterCar
+from .quarter_car import DEFAULT_MAX_SUBSTEP, QuarterCar
 from .roads import Road
-
-DEFAULT_MAX_SUBSTEP = 0.005  # s; the accuracy tests hold at this substep (see tests/test_accuracy.py)
 
 CSV_COLUMNS = (
     "t", "x_road", "x_body", "v_body", "a_body", "x_wheel", "v_wheel", "sws", "dtl",
@@ -118,6 +116,7 @@ def simulate(
         if bad.any():
             raise ValueError(f"voltage must be finite and within [{car.v_min}, {car.v_max}] V, got {volts[bad][0]!r}")
     m = substeps(dt, max_substep)
+    car.check_substep(dt / m, f"max_substep ({max_substep!r} s, with dt {dt!r} s)")
     params = car.packed
     state = car.initial_state(volts[0])[None, :]
     xr = road_samples(road, 0.0, dt, m, n)

@@ -118,19 +118,15 @@ class MRQuarterCarVectorEnv(VectorEnv):
     # --- step ----------------------------------------------------------------------------------------
     def step(self, actions):
         b = self._batch
-        a = actions if isinstance(actions, np.ndarray) and actions.dtype.kind == "f" else np.asarray(actions, float)
-        if a.size != self.num_envs:
-            raise ValueError(f"actions must hold {self.num_envs} voltages, got shape {a.shape}")
+        a = actions if isinstance(actions, np.ndarray) and actions.dtype.kind == "f" else _numeric_actions(actions)
+        if a.shape not in ((self.num_envs,), (self.num_envs, 1)):
+            raise ValueError(f"actions must have shape ({self.num_envs}, 1) or ({self.num_envs},), got {a.shape}")
         i = _clip_commands(a.reshape(self.num_envs), b.car.v_min, self.v_max, self._commands)
         if i >= 0:
             raise ValueError(f"actions must be finite; car {i} got {float(a.reshape(-1)[i])!r}")
         bad = b.step(self._commands)
         if bad.size:
-            i = int(bad[0])
-            raise SimulationDiverged(
-                f"car {i}: state became non-finite at t={b.steps[i] * b.dt:.6g} s on {b.roads[i]!r}; last finite "
-                f"state [x_B, v_B, x_W, v_W, y, z, U] = {b.states[i].tolist()}"
-            )
+            raise SimulationDiverged(b.divergence_message(int(bad[0])))
         rewards = b.reward.copy()
         if self.config["terminate_on_bump_stop"]:
             terminated = np.abs(b.channel("sws")) > self.config["reward"]["sws_limit"]
@@ -184,6 +180,13 @@ class MRQuarterCarVectorEnv(VectorEnv):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+
+def _numeric_actions(actions) -> np.ndarray:
+    arr = np.asarray(actions)
+    if arr.dtype.kind not in "iuf":  # booleans, strings, objects: an action is volts
+        raise ValueError(f"actions must be numbers (volts), got dtype {arr.dtype}: {actions!r}")
+    return arr.astype(float)
 
 
 @njit(cache=True, error_model="numpy")

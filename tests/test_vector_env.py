@@ -76,7 +76,7 @@ def test_vector_bad_actions_and_options():
     venv.reset(seed=0)
     with pytest.raises(ValueError, match="car 1 got nan"):
         venv.step(np.array([[0.0], [np.nan], [1.0]]))
-    with pytest.raises(ValueError, match="3 voltages"):
+    with pytest.raises(ValueError, match=r"shape \(3, 1\) or \(3,\)"):
         venv.step(np.zeros(4))
     with pytest.raises(ValueError, match="3 roads"):
         venv.reset(options={"roads": ["paper-step"]})
