@@ -26,8 +26,11 @@ def run(args: argparse.Namespace) -> int:
     try:
         out = evaluate(args.policies, args.suite, args.seeds, args.out, args.scenarios, args.force, command,
                        progress=not args.no_progress)  # fmt: skip
-    except (EvaluationError, FileExistsError) as exc:
+    except (EvaluationError, FileExistsError, ValueError) as exc:
         print(f"evaluate: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # an unwritable output folder, a vanished file
+        print(f"evaluate: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
         return 2
     print(f"wrote {out}/report.md, metrics.csv, metrics.json and plots")
     return 0

@@ -10,8 +10,6 @@ import csv
 import json
 import math
 import pickle
-import shutil
-import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,8 +17,10 @@ from typing import Any
 
 import numpy as np
 
+from mr_suspension_env.batch import road_from_spec
 from mr_suspension_env.config import default_config, merge_config
 from mr_suspension_env.metrics import episode_metrics
+from mr_suspension_env.outputs import staged_folder
 from mr_suspension_env.params import VehicleParams
 from mr_suspension_env.vector_env import MRQuarterCarVectorEnv
 
@@ -32,6 +32,9 @@ from .rollout import run_episodes
 DEFAULT_SUITE = config_file("eval.yml")
 CHANNELS = ("a_body", "sws", "dtl", "damper_force", "damper_velocity", "voltage")
 ISO_PREFIX = "iso-"
+
+
+SUITE_KEYS = {"scenarios", "seeds", "duration"}
 
 
 class EvaluationError(ValueError):
@@ -64,10 +67,29 @@ def load_suite(path: str | Path = DEFAULT_SUITE, scenarios: Sequence[str] | None
     for key in ("scenarios", "seeds"):
         if not isinstance(data, dict) or key not in data:
             raise EvaluationError(f"{path}: missing key {key!r}")
+    unknown = set(data) - SUITE_KEYS
+    if unknown:
+        raise EvaluationError(f"{path}: unknown key(s) {sorted(unknown)}; known: {', '.join(sorted(SUITE_KEYS))}")
+    duration = data.get("duration", 10.0)
+    if not (isinstance(duration, (int, float)) and not isinstance(duration, bool) and math.isfinite(duration)
+            and duration > 0):  # fmt: skip
+        raise EvaluationError(f"{path}: duration must be a positive number of seconds, got {duration!r}")
+    if not (isinstance(data["seeds"], list) and data["seeds"]
+            and all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in data["seeds"])):  # fmt: skip
+        raise EvaluationError(f"{path}: seeds must be a non-empty list of non-negative integers, got {data['seeds']!r}")
+    if len(set(data["seeds"])) != len(data["seeds"]):
+        raise EvaluationError(f"{path}: seeds has duplicates: {data['seeds']!r}")
     all_scenarios = data["scenarios"]
+    if not isinstance(all_scenarios, dict) or not all_scenarios:
+        raise EvaluationError(f"{path}: scenarios must map names to road specs, got {all_scenarios!r}")
     for name, spec in all_scenarios.items():
         if not isinstance(spec, dict) or "type" not in spec:
             raise EvaluationError(f"{path}: scenario {name!r} needs a road 'type'")
+        try:  # build it once, so a typo fails here and not after minutes of running other policies
+            road_from_spec({**spec, **({"seed": data["seeds"][0]} if spec["type"] == "iso8608" else {})},
+                           float(duration))  # fmt: skip
+        except ValueError as exc:
+            raise EvaluationError(f"{path}: scenario {name!r}: {exc}") from None
     chosen = list(scenarios) if scenarios else list(all_scenarios)
     for name in chosen:
         if name not in all_scenarios:
@@ -77,7 +99,7 @@ def load_suite(path: str | Path = DEFAULT_SUITE, scenarios: Sequence[str] | None
         if seeds < 1 or seeds > len(seed_list):
             raise EvaluationError(f"--seeds must be between 1 and {len(seed_list)}, got {seeds}")
         seed_list = seed_list[:seeds]
-    return Suite({k: all_scenarios[k] for k in chosen}, seed_list, float(data.get("duration", 10.0)))
+    return Suite({k: all_scenarios[k] for k in chosen}, seed_list, float(duration))
 
 
 # --- policies ------------------------------------------------------------------------------------------
@@ -174,6 +196,9 @@ def resolve_policies(names: Sequence[str] | None) -> list[tuple[str, Any, dict[s
     """(label, policy, env config) for each name: a baseline name, a run folder or a seed-set folder."""
     if not names:
         names = [*baseline_names(), *(str(p) for p in newest_runs())]
+    repeated = sorted({n for n in names if list(names).count(n) > 1})
+    if repeated:  # two rows of one policy would be merged into one in every table
+        raise EvaluationError(f"policy given twice: {', '.join(repeated)}")
     out = []
     for name in names:
         if name in baseline_names():
@@ -410,10 +435,14 @@ def evaluate(policies: Sequence[str] | None, suite_path: str | Path, seeds: int 
     """Run the benchmark and write the outputs into ``out_dir``: built in a temporary folder beside it
     and moved into place at the end, so a failed run never leaves a partial report looking complete."""
     out = Path(out_dir)
-    if out.exists() and any(out.iterdir()) and not force:
+    if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not force)):  # before minutes of running
         raise FileExistsError(f"output folder {out} exists and is not empty; pass --force to replace it")
     suite = load_suite(suite_path, scenarios, seeds)
     resolved = resolve_policies(policies)
+    labels = [label for label, _, _ in resolved]
+    clash = sorted({x for x in labels if labels.count(x) > 1})
+    if clash:
+        raise EvaluationError(f"two policies share the label {', '.join(clash)} (run folders of one name?)")
     from tqdm import tqdm
 
     rows: list[dict[str, Any]] = []
@@ -430,9 +459,7 @@ def evaluate(policies: Sequence[str] | None, suite_path: str | Path, seeds: int 
             rows += [{"policy": label, **x, "train_seed": None} for x in r]
             histories[label] = h
     curve = constant_voltage_curve(suite) if any(s.startswith(ISO_PREFIX) for s in suite.scenarios) else []
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
+    with staged_folder(out, force) as tmp:
         columns = ["policy", "scenario", "seed", "return"] + [k for k in rows[0] if k not in
                                                                ("policy", "scenario", "seed", "return")]  # fmt: skip
         with (tmp / "metrics.csv").open("w", newline="") as fh:
@@ -443,10 +470,4 @@ def evaluate(policies: Sequence[str] | None, suite_path: str | Path, seeds: int 
         labels = [label for label, _, _ in resolved]
         write_report(rows, labels, list(suite.scenarios), tmp / "report.md", command)
         write_plots(histories, rows, curve, tmp)
-        if out.exists():
-            shutil.rmtree(out)
-        tmp.replace(out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return out

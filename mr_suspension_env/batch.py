@@ -230,8 +230,8 @@ class CarBatch:
         """Why car ``i`` was flagged by :meth:`step`, with what a user needs to find the cause."""
         if self._bad[i] == NONFINITE_OUTPUT:
             return (f"car {i}: the observation or reward became non-finite at t={self.steps[i] * self.dt:.6g} s "
-                    f"(observation {self.obs[i].tolist()}, reward {float(self.reward[i])!r}) while the state stayed finite; "
-                    f"check the reward scales and weights (reward.a_ref, reward.weights) and the road's size")
+                    f"(observation {self.obs[i].tolist()}, reward {float(self.reward[i])!r}) while the state stayed "
+                    f"finite; check the reward scales and weights (reward.a_ref, reward.weights) and the road's size")
         return (f"car {i}: state became non-finite at t={self.steps[i] * self.dt:.6g} s on {self.roads[i]!r}; last "
                 f"finite state [x_B, v_B, x_W, v_W, y, z, U] = {self.states[i].tolist()}")
 

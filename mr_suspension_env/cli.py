@@ -11,22 +11,34 @@ from pathlib import Path
 import numpy as np
 
 from . import plots
+from .outputs import STDOUT, check_output_files, open_output, staged_folder
+from .params import MRDamperParams
 from .quarter_car import DAMPER_NAMES, QuarterCar
 from .roads import ROAD_TYPES, ISO8608Road, Road, make_road
 from .simulate import SimulationDiverged, simulate
+
+MAX_SAMPLES = 5e7  # output samples of one command (about 5 GB of channels): beyond it, a message
+MAX_RESPONSE_POINTS = 2000
 
 
 class CLIError(Exception):
     """A user error the CLI reports in one line, with a non-zero exit."""
 
 
-def refuse_overwrite(paths: Sequence[Path], force: bool) -> None:
-    """Raise :class:`CLIError` naming the first existing path unless ``force`` (nothing is lost silently)."""
-    if force:
-        return
-    for path in paths:
-        if path.exists():
-            raise CLIError(f"{path} exists; pass --force to overwrite it")
+def _outputs(args: argparse.Namespace, *flags: str, csv: str | None = None) -> list[str]:
+    """The output paths the flags give, all checked before anything is written (``csv``: the flag of a
+    CSV output, which may be ``-`` for standard output)."""
+    given = [(f, getattr(args, f)) for f in flags if getattr(args, f, None)]
+    for flag, path in given:
+        if path == STDOUT and flag != csv:
+            raise CLIError(f"--{flag.replace('_', '-')} -: only the CSV output can go to standard output")
+    check_output_files([p for _, p in given], args.force, stdout_ok=csv is not None)
+    return [p for _, p in given]
+
+
+def _report(outputs: Sequence[str]) -> None:
+    for p in outputs:  # the CSV on standard output must stay clean: the messages go to stderr then
+        print(f"wrote {p}", file=sys.stderr if STDOUT in outputs else sys.stdout)
 
 
 def _positive(value: float, flag: str) -> float:
@@ -69,73 +81,97 @@ def road_from_args(args: argparse.Namespace, duration: float) -> Road:
                      gd_n0=args.gd_n0, waviness=args.waviness)  # fmt: skip
 
 
+def _samples(duration: float, dt: float, what: str = "--duration") -> int:
+    """Output samples of a run, bounded up front (a tiny --dt would allocate terabytes)."""
+    n = _positive(duration, what) / _positive(dt, "--dt")
+    if n > MAX_SAMPLES:
+        raise CLIError(f"{what} {duration!r} at --dt {dt!r} gives {n:.3g} samples; the limit is {MAX_SAMPLES:g}")
+    return round(n)
+
+
 def cmd_simulate(args: argparse.Namespace) -> int:
-    outputs = [Path(p) for p in (args.out, args.plot) if p]
-    refuse_overwrite(outputs, args.force)
+    outputs = _outputs(args, "out", "plot", csv="out")
+    _samples(args.duration, args.dt)
     road = road_from_args(args, args.duration)
     if args.damper_model:
         from .dampers import make_damper
         from .dampers.car import simulate_with_damper
 
-        result = simulate_with_damper(road, make_damper(args.damper_model), voltage=args.voltage,
-                                      duration=args.duration, dt=args.dt)  # fmt: skip
+        model = make_damper(args.damper_model)
+        if args.voltage is not None and not model.voltage_dependent:
+            raise CLIError(f"--voltage: the {args.damper_model} model has no voltage input")
+        voltage = 0.0 if args.voltage is None else args.voltage
+        if model.voltage_dependent:
+            MRDamperParams().check_voltage(voltage, "--voltage")
+        result = simulate_with_damper(road, model, voltage=voltage, duration=args.duration, dt=args.dt)
     else:
-        result = simulate(road, QuarterCar(damper=args.damper), args.voltage, args.duration, args.dt)
+        if args.voltage is not None and args.damper == "passive":
+            raise CLIError("--voltage: the passive damper has no voltage input (use --damper mr)")
+        voltage = 0.0 if args.voltage is None else args.voltage
+        car = QuarterCar(damper=args.damper)
+        if car.damper == "mr":
+            car.mr.check_voltage(voltage, "--voltage")
+        result = simulate(road, car, voltage, args.duration, args.dt)
     if args.out:
-        result.to_csv(args.out)
+        with open_output(args.out) as fh:
+            result.write_csv(fh)
     if args.plot:
         damper = args.damper_model or args.damper
-        volts = f", {args.voltage:g} V" if damper in ("mr", "modified_bouc_wen_voltage") else ""
+        volts = f", {voltage:g} V" if damper in ("mr", "modified_bouc_wen_voltage") else ""
         plots.plot_result(result, Path(args.plot), f"{args.road} road, {damper} damper{volts}")
     if not outputs:
         peaks = (abs(result.a_body).max(), abs(result.sws).max(), abs(result.dtl).max())
         print(f"peak |a_B| = {peaks[0]:.4g} m/s², peak |SWS| = {peaks[1]:.4g} m, peak |DTL| = {peaks[2]:.4g} N")
-    for p in outputs:
-        print(f"wrote {p}")
+    _report(outputs)
     return 0
 
 
 def cmd_road(args: argparse.Namespace) -> int:
-    outputs = [Path(p) for p in (args.out, args.plot, args.psd_plot) if p]
+    outputs = _outputs(args, "out", "plot", "psd_plot", csv="out")
     if not outputs:
         raise CLIError("nothing to write: give --out FILE.csv, --plot FILE.png or --psd-plot FILE.png")
-    refuse_overwrite(outputs, args.force)
-    duration, dt = _positive(args.duration, "--duration"), _positive(args.dt, "--dt")
+    if args.psd_plot and args.road != "iso8608":
+        raise CLIError("--psd-plot needs --type iso8608")
+    n = _samples(args.duration, args.dt)
+    duration, dt = args.duration, args.dt
     road = road_from_args(args, duration)
-    t = np.arange(round(duration / dt) + 1) * dt
+    t = np.arange(n + 1) * dt
     if args.out:
-        plots.write_road_csv(road, t, Path(args.out))
+        with open_output(args.out) as fh:
+            plots.write_road_csv(road, t, fh)
     if args.plot:
         plots.plot_road(road, t, Path(args.plot))
     if args.psd_plot:
-        if not isinstance(road, ISO8608Road):
-            raise CLIError("--psd-plot needs --type iso8608")
+        assert isinstance(road, ISO8608Road)
         plots.plot_road_psd(road, Path(args.psd_plot))
-    for p in outputs:
-        print(f"wrote {p}")
+    _report(outputs)
     return 0
 
 
 def cmd_response(args: argparse.Namespace) -> int:
     from . import response
 
-    outputs = [Path(p) for p in (args.out, args.csv) if p]
-    refuse_overwrite(outputs, args.force)
+    outputs = _outputs(args, "out", "csv", csv="csv")
     if not (0 < args.f_min < args.f_max) or args.points < 2:
         raise CLIError(f"need 0 < --f-min < --f-max and --points >= 2, got {args.f_min}, {args.f_max}, {args.points}")
     car = QuarterCar(damper=args.damper)
+    if args.voltage is not None and car.damper == "passive":
+        raise CLIError("--voltage: the passive damper has no voltage input (use --damper mr)")
+    voltage = 0.0 if args.voltage is None else args.voltage
     if car.damper == "mr":
-        car.mr.check_voltage(args.voltage, "--voltage")
+        car.mr.check_voltage(voltage, "--voltage")
+    if args.points > MAX_RESPONSE_POINTS:
+        raise CLIError(f"--points must be at most {MAX_RESPONSE_POINTS}, got {args.points}")
     freqs = np.geomspace(args.f_min, args.f_max, args.points)
-    resp = response.frequency_response(car, args.voltage, freqs, args.amplitude)
-    label = f"{args.damper}" + (f" {args.voltage:g} V" if args.damper == "mr" else "")
+    resp = response.frequency_response(car, voltage, freqs, args.amplitude)
+    label = f"{args.damper}" + (f" {voltage:g} V" if args.damper == "mr" else "")
     response.plot_response({label: resp}, Path(args.out), car.vehicle, car.passive.damping)
     if args.csv:
         rows = np.column_stack([resp.frequency, resp.body_acceleration, resp.sws, resp.dtl])
-        np.savetxt(args.csv, rows, delimiter=",", header="frequency,body_acceleration_gain,sws_gain,dtl_gain",
-                   comments="", fmt="%.8g")  # fmt: skip
-    for p in outputs:
-        print(f"wrote {p}")
+        with open_output(args.csv) as fh:
+            np.savetxt(fh, rows, delimiter=",", header="frequency,body_acceleration_gain,sws_gain,dtl_gain",
+                       comments="", fmt="%.8g")  # fmt: skip
+    _report(outputs)
     return 0
 
 
@@ -146,7 +182,7 @@ def cmd_tune_baselines(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else BASELINES_FILE
     if args.episodes < 1:
         raise CLIError(f"--episodes must be at least 1, got {args.episodes}")
-    refuse_overwrite([out], args.force)
+    check_output_files([out], args.force)
     names = args.controllers or list(tuning.GRIDS)
     unknown = [n for n in names if n not in tuning.GRIDS]
     if unknown:
@@ -165,20 +201,25 @@ def cmd_loops(args: argparse.Namespace) -> int:
     from .dampers import make_damper
     from .dampers.loops import plot_loop, sine_loop
 
-    outputs = [Path(p) for p in (args.out, args.csv) if p]
-    refuse_overwrite(outputs, args.force)
+    outputs = _outputs(args, "out", "csv", csv="csv")
     model = make_damper(args.model)
+    if model.voltage_dependent:
+        MRDamperParams().check_voltage(args.voltage if args.voltage is not None else 0.0, "--voltage")
+    elif args.voltage is not None:
+        raise CLIError(f"--voltage: the {args.model} model has no voltage input")
+    args.voltage = args.voltage or 0.0
     loop = sine_loop(model, args.amplitude, args.frequency, args.voltage, args.cycles)
     volts = f", {args.voltage:g} V" if model.voltage_dependent else ""
     title = f"{args.model}: x = {1e3 * args.amplitude:g} mm · sin(2π·{args.frequency:g} Hz·t){volts}, last cycle"
     plot_loop({args.model: loop}, args.out, title)
     if args.csv:
         s = loop.last
-        np.savetxt(args.csv, np.column_stack([loop.t[s], loop.x[s], loop.v[s], loop.force[s]]), delimiter=",",
-                   header="t,x,v,force", comments="", fmt="%.9g")  # fmt: skip
-    print(f"energy per cycle {loop.energy_per_cycle():.4g} J, peak force {loop.peak_force():.4g} N")
-    for p in outputs:
-        print(f"wrote {p}")
+        with open_output(args.csv) as fh:
+            np.savetxt(fh, np.column_stack([loop.t[s], loop.x[s], loop.v[s], loop.force[s]]), delimiter=",",
+                       header="t,x,v,force", comments="", fmt="%.9g")  # fmt: skip
+    summary = f"energy per cycle {loop.energy_per_cycle():.4g} J, peak force {loop.peak_force():.4g} N"
+    print(summary, file=sys.stderr if STDOUT in outputs else sys.stdout)
+    _report(outputs)
     return 0
 
 
@@ -186,11 +227,11 @@ def cmd_compare_models(args: argparse.Namespace) -> int:
     from .dampers.compare import compare_models
 
     out = Path(args.out)
-    refuse_overwrite([out / "model_comparison.md"], args.force)
-    files = compare_models(out, args.amplitude, args.frequency)
-    print(Path(files["table_md"]).read_text(), end="")
+    with staged_folder(out, args.force) as tmp:
+        files = compare_models(tmp, args.amplitude, args.frequency)
+        print(Path(files["table_md"]).read_text(), end="")
     for f in files.values():
-        print(f"wrote {f}")
+        print(f"wrote {out / Path(f).relative_to(tmp)}")
     return 0
 
 
@@ -214,8 +255,7 @@ def cmd_fit(args: argparse.Namespace) -> int:
 
     from . import identify
 
-    outputs = [Path(p) for p in (args.out, args.plot) if p]
-    refuse_overwrite(outputs, args.force)
+    outputs = _outputs(args, "out", "plot")
     records = _records(args.data, args.x_unit, args.force_unit)
     if args.current_dependent:
         if args.model != "modified_bouc_wen":
@@ -248,7 +288,8 @@ def cmd_rank_models(args: argparse.Namespace) -> int:
     from . import identify
 
     out = Path(args.out)
-    refuse_overwrite([out / "ranking.md"], args.force)
+    if out.is_dir() and any(out.iterdir()) and not args.force:
+        raise CLIError(f"output folder {out} exists and is not empty; pass --force to replace it")
     data = Path(args.data)
     if not data.is_dir():
         raise CLIError(f"--data {data} is not a folder")
@@ -258,7 +299,16 @@ def cmd_rank_models(args: argparse.Namespace) -> int:
     if not records:
         raise CLIError(f"no records in {data}" + (f" at {args.current} A" if args.current is not None else ""))
     ranking = identify.rank_models(records, args.models, seed=args.seed)
-    out.mkdir(parents=True, exist_ok=True)
+    with staged_folder(out, args.force) as tmp:
+        text = _write_ranking(ranking, records, tmp)
+    print(text, end="")
+    print(f"wrote {out / 'ranking.md'} and one overlay plot per model")
+    return 0
+
+
+def _write_ranking(ranking, records, out: Path) -> str:
+    from . import identify
+
     names = [r.name for r in records]
     lines = ["| model | " + " | ".join(names) + " | mean | mean cross-validated |", "|---|" + "---|" * (len(names) + 2)]
     for model, res in sorted(ranking.items(), key=lambda kv: np.mean(list(kv[1]["nrmse"].values()))):
@@ -277,20 +327,19 @@ def cmd_rank_models(args: argparse.Namespace) -> int:
     text = "NRMSE = RMS(model − measured)/RMS(measured); each model fitted to each record alone; cross-validated: " \
            "fitted to the other records, predicting this one.\n\n" + "\n".join(lines) + "\n"  # fmt: skip
     (out / "ranking.md").write_text(text)
-    print(text, end="")
-    print(f"wrote {out / 'ranking.md'} and one overlay plot per model")
-    return 0
+    return text
 
 
 def cmd_paper(args: argparse.Namespace) -> int:
     from . import paper
 
     out = Path(args.out)
-    refuse_overwrite([out / "section4_table.csv"], args.force)
-    files = paper.reproduce(out, dt=args.dt)
-    print(Path(files["table_md"]).read_text(), end="")
+    _samples(paper.DURATION, args.dt, "the paper's duration")
+    with staged_folder(out, args.force) as tmp:
+        files = paper.reproduce(tmp, dt=args.dt)
+        print(Path(files["table_md"]).read_text(), end="")
     for f in files.values():
-        print(f"wrote {f}")
+        print(f"wrote {out / Path(f).relative_to(tmp)}")
     return 0
 
 
@@ -304,7 +353,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_road_arguments(p, "--road")
     p.add_argument("--damper", choices=DAMPER_NAMES, default="mr")
     p.add_argument("--damper-model", choices=list(MODELS), help="any section-2 model instead (solve_ivp path, slower)")
-    p.add_argument("--voltage", type=float, default=0.0, help="constant MR command, V (default 0)")
+    p.add_argument("--voltage", type=float, help="constant MR command, V (default 0; MR dampers only)")
     p.add_argument("--duration", type=float, default=5.0, help="s (default 5)")
     p.add_argument("--dt", type=float, default=0.001, help="output sampling interval, s (default 0.001)")
     p.add_argument("--out", help="CSV file of the time histories")
@@ -324,7 +373,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("response", help="body-acceleration, SWS and DTL transmissibility from sine excitation")
     p.add_argument("--damper", choices=DAMPER_NAMES, default="passive")
-    p.add_argument("--voltage", type=float, default=0.0, help="constant MR command, V (default 0)")
+    p.add_argument("--voltage", type=float, help="constant MR command, V (default 0; MR dampers only)")
     p.add_argument("--amplitude", type=float, default=0.01, help="road amplitude, m (default 0.01)")
     p.add_argument("--f-min", type=float, default=0.5, help="Hz (default 0.5)")
     p.add_argument("--f-max", type=float, default=20.0, help="Hz (default 20)")
@@ -338,7 +387,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--model", required=True, choices=list(MODELS), help="damper model")
     p.add_argument("--amplitude", type=float, default=0.02, help="displacement amplitude, m (default 0.02)")
     p.add_argument("--frequency", type=float, default=1.0, help="Hz (default 1)")
-    p.add_argument("--voltage", type=float, default=0.0, help="for the voltage-dependent model, V (default 0)")
+    p.add_argument("--voltage", type=float, help="for the voltage-dependent model, V (default 0)")
     p.add_argument("--cycles", type=int, default=3, help="cycles from rest; the last is drawn (default 3)")
     p.add_argument("--out", required=True, help="PNG file")
     p.add_argument("--csv", help="CSV of the last cycle (t, x, v, force)")
@@ -408,12 +457,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(argv)  # argparse's own one-line usage errors exit 2 too
     func: Callable[[argparse.Namespace], int] = args.func
     try:
         return func(args)
-    except (ValueError, CLIError) as exc:
+    except (ValueError, CLIError, OverflowError) as exc:
         print(f"mr-suspension: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # an unwritable or vanished path: the system's reason, in one line
+        print(f"mr-suspension: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
         return 2
     except SimulationDiverged as exc:
         print(f"mr-suspension: simulation failed: {exc}", file=sys.stderr)

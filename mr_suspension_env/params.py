@@ -27,6 +27,30 @@ def _check_non_negative(obj: object, *names: str) -> None:
             raise ValueError(f"{type(obj).__name__}.{name} must be a non-negative finite number, got {value!r}")
 
 
+def check_bounded_hysteresis(model: object) -> None:
+    """Refuse Bouc-Wen parameters whose z can grow without bound, naming the field and the condition.
+
+    With ż = r·(A − |z|ⁿ(γ·sgn(r·z) + β)), r the stroke rate (γ on |r|, β on r, the convention of
+    every model here), z started inside the loop (z(0) = 0) stays bounded by z_max = (A/(β+γ))^(1/n)
+    iff A > 0, β + γ > 0 and γ ≥ 0 (Ikhouane, Mañosa & Rodellar 2007, classes I and II): with γ < 0
+    the unloading branch's threshold (A/(β−γ))^(1/n) lies inside ±z_max, so a reversal at z_max drives
+    z away (γ = −10⁶ with Table 1 reached 99·z_max)."""
+    name = type(model).__name__
+    values = {k: getattr(model, k) for k in ("A", "beta", "gamma", "n")}
+    for key, value in values.items():
+        if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)):
+            raise ValueError(f"{name}.{key} must be a finite number, got {value!r}")
+    if values["A"] <= 0 or values["n"] <= 0:
+        key = "A" if values["A"] <= 0 else "n"
+        raise ValueError(f"{name}.{key} must be positive for a bounded hysteresis, got {values[key]!r}")
+    if values["gamma"] < 0:
+        raise ValueError(f"{name}.gamma must be >= 0 for a bounded hysteresis (A > 0, beta + gamma > 0, gamma >= 0), "
+                         f"got gamma={values['gamma']!r}")  # fmt: skip
+    if values["beta"] + values["gamma"] <= 0:
+        raise ValueError(f"{name}.beta + gamma must be > 0 for a bounded hysteresis (A > 0, beta + gamma > 0, "
+                         f"gamma >= 0), got beta={values['beta']!r}, gamma={values['gamma']!r}")  # fmt: skip
+
+
 @dataclass(frozen=True)
 class VehicleParams:
     """Quarter-car masses and stiffnesses (paper section 4, from its ref. [13])."""
@@ -95,17 +119,12 @@ class MRDamperParams:
     def __post_init__(self) -> None:
         _check_positive(self, "c0a", "c1a", "alpha_a", "A", "n", "sigma")
         _check_non_negative(self, "c0b", "c1b", "k0", "k1", "x0", "alpha_b", "v_min", "v_max")
-        for name in ("gamma", "beta"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value)):
-                raise ValueError(f"MRDamperParams.{name} must be finite, got {value!r}")
-        if self.beta + self.gamma <= 0:
-            raise ValueError(
-                f"MRDamperParams needs beta + gamma > 0 for a bounded hysteresis, got beta={self.beta!r}, "
-                f"gamma={self.gamma!r}"
-            )
+        check_bounded_hysteresis(self)
         if self.v_max <= self.v_min:
             raise ValueError(f"MRDamperParams.v_max must exceed v_min, got v_min={self.v_min!r}, v_max={self.v_max!r}")
+        for name in ("c0", "c1", "alpha"):  # the voltage laws at the top of the range must stay numbers
+            if not math.isfinite(getattr(self, name)(self.v_max)):
+                raise ValueError(f"MRDamperParams.v_max={self.v_max!r} makes {name}(v_max) overflow")
 
     @property
     def z_max(self) -> float:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import itertools
 from pathlib import Path
+from typing import IO
 
 import numpy as np
 
@@ -30,14 +31,11 @@ def save_figure(fig, path: str | Path) -> None:
     pyplot().close(fig)
 
 
-def write_road_csv(road: Road, t: np.ndarray, path: Path) -> Path:
-    """Columns ``t, x_road, v_road`` (s, m, m/s) with a header row."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(("t", "x_road", "v_road"))
-        w.writerows(zip(*(np.char.mod("%.10g", c) for c in (t, road.position(t), road.velocity(t))), strict=True))
-    return path
+def write_road_csv(road: Road, t: np.ndarray, fh: IO[str]) -> None:
+    """Columns ``t, x_road, v_road`` (s, m, m/s) with a header row, into an open text stream."""
+    w = csv.writer(fh)
+    w.writerow(("t", "x_road", "v_road"))
+    w.writerows(zip(*(np.char.mod("%.10g", c) for c in (t, road.position(t), road.velocity(t))), strict=True))
 
 
 def plot_road(road: Road, t: np.ndarray, path: Path) -> None:

@@ -140,9 +140,10 @@ class QuarterCar:
 
     def _damping_description(self) -> str:
         if self.damper == "passive":
-            return f"passive_damper.damping={self.passive.damping!r}"
+            return f"passive_damper.damping={self.passive.damping!r} on vehicle.wheel_mass={self.vehicle.wheel_mass!r}"
         d = self.mr
-        return f"mr_damper c0a={d.c0a!r}, c0b={d.c0b!r}, c1a={d.c1a!r}, c1b={d.c1b!r}"
+        return (f"mr_damper c0a={d.c0a!r}, c0b={d.c0b!r}, c1a={d.c1a!r}, c1b={d.c1b!r} on vehicle.wheel_mass="
+                f"{self.vehicle.wheel_mass!r}")
 
     # --- reference right-hand side (plain Python; for scipy's solvers and the tests) -----------------
     def rhs(self, state: np.ndarray, voltage: float, x_road: float) -> np.ndarray:

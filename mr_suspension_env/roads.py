@@ -22,7 +22,18 @@ ISO8608_N0 = 0.1  # cycle/m, reference spatial frequency
 ISO8608_BAND = (0.011, 2.83)  # cycle/m, the band the standard's classification covers
 
 
-def _finite(value: float, name: str, *, positive: bool = False, non_negative: bool = False) -> float:
+# Sizes beyond any road a car drives: refused up front, so an absurd value gets a message naming it
+# instead of an overflow, a hang in a stiff solver, or an allocation of terabytes.
+MAX_ROAD_HEIGHT = 10.0  # m, |amplitude| or |height| of a road feature
+MAX_SPEED = 200.0  # m/s
+MAX_PROFILE_POINTS = 2**24  # samples of one generated ISO 8608 profile (840 km at the 5 cm grid)
+
+
+def _finite(value: float, name: str, *, positive: bool = False, non_negative: bool = False,
+            at_most: float | None = None) -> float:  # fmt: skip
+    """``value`` as a float, checked; ``at_most`` bounds its magnitude."""
+    if isinstance(value, (bool, str)):
+        raise ValueError(f"{name} must be a number, got {value!r}")
     try:
         x = float(value)
     except (TypeError, ValueError):
@@ -30,6 +41,8 @@ def _finite(value: float, name: str, *, positive: bool = False, non_negative: bo
     if not math.isfinite(x) or (positive and x <= 0) or (non_negative and x < 0):
         kind = "positive" if positive else "non-negative" if non_negative else "finite"
         raise ValueError(f"{name} must be a {kind} finite number, got {value!r}")
+    if at_most is not None and abs(x) > at_most:
+        raise ValueError(f"{name} must be at most {at_most:g} in magnitude, got {value!r}")
     return x
 
 
@@ -79,7 +92,7 @@ class HarmonicRoad(Road):
     frequency: float = 1.0  # Hz
 
     def __post_init__(self) -> None:
-        _finite(self.amplitude, "amplitude")
+        _finite(self.amplitude, "amplitude", at_most=MAX_ROAD_HEIGHT)
         _finite(self.frequency, "frequency", positive=True)
 
     def position(self, t: np.ndarray) -> np.ndarray:
@@ -98,7 +111,7 @@ class StepRoad(Road):
     time: float = 0.0  # s
 
     def __post_init__(self) -> None:
-        _finite(self.height, "height")
+        _finite(self.height, "height", at_most=MAX_ROAD_HEIGHT)
         _finite(self.time, "time", non_negative=True)
 
     def position(self, t: np.ndarray) -> np.ndarray:
@@ -135,12 +148,17 @@ class ISO8608Road(Road):
             raise ValueError(f"unknown ISO 8608 road class {self.road_class!r}; choose one of A–H")
         if self.gd_n0 is not None:
             _finite(self.gd_n0, "gd_n0", positive=True)
-        _finite(self.speed, "speed", positive=True)
+        _finite(self.speed, "speed", positive=True, at_most=MAX_SPEED)
         _finite(self.duration, "duration", positive=True)
         _finite(self.waviness, "waviness", positive=True)
         _finite(self.spacing, "spacing", positive=True)
         if self.length is not None:
             _finite(self.length, "length", positive=True)
+        points = self.profile_length / self.spacing
+        if points > MAX_PROFILE_POINTS:
+            raise ValueError(f"an ISO 8608 profile of {self.profile_length:.4g} m at {self.spacing:g} m spacing needs "
+                             f"{points:.3g} samples, above the limit of {MAX_PROFILE_POINTS}: shorten duration, "
+                             f"speed or length")  # fmt: skip
         x, profile = self.profile()
         spline = CubicSpline(x, profile, bc_type="periodic")
         object.__setattr__(self, "_spline", spline)
@@ -305,7 +323,7 @@ class ISO8608BankRoad(Road):
     def __post_init__(self) -> None:
         if self.road_class not in ISO8608_CLASSES:
             raise ValueError(f"unknown ISO 8608 road class {self.road_class!r}; choose one of A–H")
-        _finite(self.speed, "speed", positive=True)
+        _finite(self.speed, "speed", positive=True, at_most=MAX_SPEED)
         _finite(self.offset, "offset", non_negative=True)
         _finite(self.waviness, "waviness", positive=True)
 
@@ -353,9 +371,9 @@ class BumpRoad(Road):
     start: float = 0.5  # s, time the wheel reaches the bump
 
     def __post_init__(self) -> None:
-        _finite(self.height, "height")
+        _finite(self.height, "height", at_most=MAX_ROAD_HEIGHT)
         _finite(self.length, "length", positive=True)
-        _finite(self.speed, "speed", positive=True)
+        _finite(self.speed, "speed", positive=True, at_most=MAX_SPEED)
         _finite(self.start, "start", non_negative=True)
 
     def _phase(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -395,7 +413,7 @@ class SweepRoad(Road):
     method: str = "log"
 
     def __post_init__(self) -> None:
-        _finite(self.amplitude, "amplitude")
+        _finite(self.amplitude, "amplitude", at_most=MAX_ROAD_HEIGHT)
         _finite(self.f0, "f0", positive=True)
         _finite(self.f1, "f1", positive=True)
         _finite(self.duration, "duration", positive=True)

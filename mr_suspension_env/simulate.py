@@ -6,6 +6,7 @@ import csv
 import math
 from dataclasses import dataclass, fields
 from pathlib import Path
+from typing import IO
 
 import numpy as np
 
@@ -52,12 +53,15 @@ class SimulationResult:
         """Write the :data:`CSV_COLUMNS` with a header row."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        columns = [getattr(self, name) for name in CSV_COLUMNS]
         with path.open("w", newline="") as fh:
-            writer = csv.writer(fh)
-            writer.writerow(CSV_COLUMNS)
-            writer.writerows(zip(*(np.char.mod("%.10g", c) for c in columns), strict=True))
+            self.write_csv(fh)
         return path
+
+    def write_csv(self, fh: IO[str]) -> None:
+        """The CSV of :meth:`to_csv` into an open text stream (e.g. standard output)."""
+        writer = csv.writer(fh)
+        writer.writerow(CSV_COLUMNS)
+        writer.writerows(zip(*(np.char.mod("%.10g", getattr(self, c)) for c in CSV_COLUMNS), strict=True))
 
     def as_dict(self) -> dict[str, np.ndarray]:
         return {f.name: getattr(self, f.name) for f in fields(self)}

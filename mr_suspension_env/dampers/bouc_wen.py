@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..params import MRDamperParams
+from ..params import MRDamperParams, check_bounded_hysteresis
 from .base import DamperModel, check_fields, signed_power
 
 
@@ -37,8 +37,7 @@ class BoucWen(DamperModel):
 
     def __post_init__(self) -> None:
         check_fields(self, positive=("n", "A"), non_negative=("c0", "k0", "alpha"))
-        if self.beta + self.gamma <= 0:
-            raise ValueError(f"{type(self).__name__} needs beta + gamma > 0, got beta={self.beta}, gamma={self.gamma}")
+        check_bounded_hysteresis(self)
 
     def z_bound(self) -> float:
         return (self.A / (self.beta + self.gamma)) ** (1.0 / self.n)
@@ -88,8 +87,7 @@ class ModifiedBoucWen(DamperModel):
 
     def __post_init__(self) -> None:
         check_fields(self, positive=("n", "A", "c1"), non_negative=("c0", "k0", "alpha", "k1"))
-        if self.beta + self.gamma <= 0:
-            raise ValueError(f"{type(self).__name__} needs beta + gamma > 0, got beta={self.beta}, gamma={self.gamma}")
+        check_bounded_hysteresis(self)
 
     def z_bound(self) -> float:
         return (self.A / (self.beta + self.gamma)) ** (1.0 / self.n)
@@ -185,8 +183,7 @@ class BoucWenVariableDamping(DamperModel):
 
     def __post_init__(self) -> None:
         check_fields(self, positive=("n", "A", "p1"), non_negative=("a1", "k", "alpha", "a2", "m"))
-        if self.beta + self.gamma <= 0:
-            raise ValueError(f"{type(self).__name__} needs beta + gamma > 0, got beta={self.beta}, gamma={self.gamma}")
+        check_bounded_hysteresis(self)
 
     def z_bound(self) -> float:
         return (self.A / (self.beta + self.gamma)) ** (1.0 / self.n)

@@ -1,0 +1,78 @@
+"""Where commands write: overwrite checks for output files, ``-`` for standard output, staged folders."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+import tempfile
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+from typing import IO
+
+STDOUT = "-"
+
+
+class OutputError(ValueError):
+    """An output path that cannot or may not be written; the message names it."""
+
+
+def check_output_files(paths: Sequence[str | Path], force: bool, stdout_ok: bool = False) -> None:
+    """Check every output before anything is written: a folder or a missing folder is refused, an
+    existing regular file needs ``force`` (nothing is lost silently), and a device such as /dev/null
+    or a pipe is written as it is. ``-`` means standard output where ``stdout_ok``."""
+    for raw in paths:
+        if str(raw) == STDOUT:
+            if not stdout_ok:
+                raise OutputError("'-' (standard output) works only for a CSV output")
+            continue
+        path = Path(raw)
+        if path.is_dir():
+            raise OutputError(f"{path} is a folder; give a file name")
+        parent = path.parent if str(path.parent) else Path(".")
+        if not parent.is_dir():
+            raise OutputError(f"cannot write {path}: folder {parent} does not exist")
+        if path.exists():
+            if path.is_file() and not force:
+                raise OutputError(f"{path} exists; pass --force to overwrite it")
+            if not os.access(path, os.W_OK):
+                raise OutputError(f"cannot write {path}: permission denied")
+        elif not os.access(parent, os.W_OK):
+            raise OutputError(f"cannot write {path}: folder {parent} is not writable")
+
+
+@contextmanager
+def open_output(path: str | Path) -> Iterator[IO[str]]:
+    """A text stream for an output checked by :func:`check_output_files` (``-``: standard output)."""
+    if str(path) == STDOUT:
+        yield sys.stdout
+        sys.stdout.flush()
+        return
+    with open(path, "w", newline="") as fh:
+        yield fh
+
+
+@contextmanager
+def staged_folder(out: str | Path, force: bool) -> Iterator[Path]:
+    """A fresh folder beside ``out`` to write into; moved into place when the block ends without an
+    error, removed otherwise, so a failure never leaves a half-written folder that looks complete.
+    An existing non-empty ``out`` needs ``force``."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"output folder {out} exists and is not a folder")
+    if out.is_dir() and any(out.iterdir()) and not force:
+        raise OutputError(f"output folder {out} exists and is not empty; pass --force to replace it")
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    except OSError as exc:
+        raise OutputError(f"cannot create output folder {out}: {exc.strerror}") from None
+    try:
+        yield tmp
+        if out.exists():
+            shutil.rmtree(out)
+        tmp.replace(out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
