@@ -7,6 +7,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from mr_suspension_env.params import MRDamperParams
+
 # The env's default observation (MRQuarterCarEnv docstring, "Observation Space").
 DEFAULT_OBSERVATION = ("a_body", "sws", "sws_rate", "v_body", "a_wheel", "voltage_filtered")
 
@@ -24,7 +26,8 @@ class Controller:
     observation_config: ClassVar[Mapping[str, Any]] = {}
     params: ClassVar[tuple[str, ...]] = ()  # tunable parameters, in order
 
-    def __init__(self, v_max: float = 2.0, observation_names: Sequence[str] = DEFAULT_OBSERVATION, **params: float):
+    def __init__(self, v_max: float = MRDamperParams.v_max, observation_names: Sequence[str] = DEFAULT_OBSERVATION,
+                 **params: float) -> None:
         self.v_max = float(v_max)
         self.observation_names = tuple(observation_names)
         missing = [u for u in self.uses if u not in self.observation_names]

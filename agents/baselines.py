@@ -16,6 +16,8 @@ import numpy as np
 import yaml
 from scipy.linalg import solve_continuous_are
 
+from mr_suspension_env.params import MRDamperParams
+
 from .base import Controller, heaviside
 from .config_files import config_file
 
@@ -305,7 +307,7 @@ def tuned_values(path: str | Path = BASELINES_FILE) -> dict[str, dict[str, float
 
 def make_controller(
     name: str,
-    v_max: float = 2.0,
+    v_max: float = MRDamperParams.v_max,
     observation_names: Sequence[str] | None = None,
     tuned: bool = True,
     **params: float,

@@ -23,6 +23,8 @@ from typing import Any
 import numpy as np
 import yaml
 
+from mr_suspension_env.checks import is_number
+
 from .base import load_yaml
 from .config_files import config_file
 
@@ -121,26 +123,22 @@ KIND_TEXT = {
 }  # fmt: skip
 
 
-def _finite_number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-
-
 def _value_ok(kind: str, value: Any) -> bool:
     if kind in ("count", "count_or_zero", "gradient_steps"):
-        if not (_finite_number(value) and float(value).is_integer()):
+        if not (is_number(value) and float(value).is_integer()):
             return False
         return value >= 1 or (kind == "count_or_zero" and value == 0) or (kind == "gradient_steps" and value == -1)
     if kind == "unit":
-        return _finite_number(value) and 0 < value <= 1
+        return is_number(value) and 0 < value <= 1
     if kind == "rate":
         if isinstance(value, str) and value.startswith("lin_"):
             try:
                 value = float(value[4:])
             except ValueError:
                 return False
-        return _finite_number(value) and value > 0
+        return is_number(value) and value > 0
     if kind == "non_negative":
-        return _finite_number(value) and value >= 0
+        return is_number(value) and value >= 0
     if kind == "ent_coef":
         if isinstance(value, str) and value.startswith("auto"):
             rest = value[4:]
@@ -150,9 +148,9 @@ def _value_ok(kind: str, value: Any) -> bool:
                 return rest.startswith("_") and float(rest[1:]) > 0 and math.isfinite(float(rest[1:]))
             except ValueError:
                 return False
-        return _finite_number(value) and value >= 0
+        return is_number(value) and value >= 0
     if kind == "number":
-        return value is None or _finite_number(value)
+        return value is None or is_number(value)
     if kind == "policy":
         return value == "MlpPolicy"
     return isinstance(value, bool)

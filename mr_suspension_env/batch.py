@@ -20,7 +20,7 @@ from .config import episode_steps
 from .metrics import wk_sos
 from .params import MRDamperParams, PassiveDamperParams, VehicleParams
 from .quarter_car import QuarterCar
-from .roads import HarmonicRoad, Road, RoadSampler, StepRoad, fill_samples, make_road
+from .roads import PAPER_ROADS, Road, RoadSampler, fill_samples, make_road
 
 _K = kernel.OUTPUT_INDEX
 
@@ -45,7 +45,7 @@ FULL_STATE_OBS = (  # then the road height x_r (bound ROAD_BOUND), after the opt
 DAMPER_FORCE_BOUND = 1e6  # N
 ROAD_BOUND = 20.0  # m, road height (also each preview sample)
 BUFFER_STEPS = 20_000  # control steps of road held ahead per car; longer episodes refill the buffer
-PAPER_ROADS = {"paper-harmonic": lambda: HarmonicRoad(0.1, 1.0), "paper-step": lambda: StepRoad(0.1, 0.0)}
+PRESET_ROADS = {f"paper-{name}": road for name, road in PAPER_ROADS.items()}  # frozen: safe to share
 
 
 def road_from_spec(spec: Road | str | Mapping[str, Any], episode_duration: float) -> Road:
@@ -55,9 +55,9 @@ def road_from_spec(spec: Road | str | Mapping[str, Any], episode_duration: float
     if isinstance(spec, Road):
         return spec
     if isinstance(spec, str):
-        if spec not in PAPER_ROADS:
-            raise ValueError(f"unknown road preset {spec!r}; choose one of {', '.join(PAPER_ROADS)}, or give a dict")
-        return PAPER_ROADS[spec]()
+        if spec not in PRESET_ROADS:
+            raise ValueError(f"unknown road preset {spec!r}; choose one of {', '.join(PRESET_ROADS)}, or give a dict")
+        return PRESET_ROADS[spec]
     if not isinstance(spec, Mapping) or "type" not in spec:
         raise ValueError(f"a road spec must be a Road, a preset name or a dict with a 'type', got {spec!r}")
     fields = {k: v for k, v in spec.items() if k != "type"}

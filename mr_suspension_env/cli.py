@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import argparse
-import math
+import shlex
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from . import plots
-from .outputs import STDOUT, check_output_files, open_output, staged_folder
+from .checks import finite_number
+from .outputs import STDOUT, check_output_files, open_output, staged_folder, stamp
 from .params import MRDamperParams
 from .quarter_car import DAMPER_NAMES, QuarterCar
 from .roads import ROAD_TYPES, ISO8608Road, Road, make_road
@@ -42,9 +43,7 @@ def _report(outputs: Sequence[str]) -> None:
 
 
 def _positive(value: float, flag: str) -> float:
-    if not (math.isfinite(value) and value > 0):
-        raise CLIError(f"{flag} must be a positive number, got {value!r}")
-    return value
+    return finite_number(value, flag, positive=True)
 
 
 def _add_road_arguments(p: argparse.ArgumentParser, flag: str) -> None:
@@ -229,7 +228,9 @@ def cmd_compare_models(args: argparse.Namespace) -> int:
     out = Path(args.out)
     with staged_folder(out, args.force) as tmp:
         files = compare_models(tmp, args.amplitude, args.frequency)
-        print(Path(files["table_md"]).read_text(), end="")
+        table = Path(files["table_md"])
+        table.write_text(stamp(args.command_line) + table.read_text())
+        print(table.read_text(), end="")
     for f in files.values():
         print(f"wrote {out / Path(f).relative_to(tmp)}")
     return 0
@@ -300,13 +301,13 @@ def cmd_rank_models(args: argparse.Namespace) -> int:
         raise CLIError(f"no records in {data}" + (f" at {args.current} A" if args.current is not None else ""))
     ranking = identify.rank_models(records, args.models, seed=args.seed)
     with staged_folder(out, args.force) as tmp:
-        text = _write_ranking(ranking, records, tmp)
+        text = _write_ranking(ranking, records, tmp, stamp(args.command_line))
     print(text, end="")
     print(f"wrote {out / 'ranking.md'} and one overlay plot per model")
     return 0
 
 
-def _write_ranking(ranking, records, out: Path) -> str:
+def _write_ranking(ranking, records, out: Path, header: str) -> str:
     from . import identify
 
     names = [r.name for r in records]
@@ -324,8 +325,8 @@ def _write_ranking(ranking, records, out: Path) -> str:
         identify.plot_fit(
             fit1.model, [records[0]], out / f"{model}.png", f"{model} on {names[0]}: NRMSE {fit1.nrmse[0]:.3f}"
         )
-    text = "NRMSE = RMS(model − measured)/RMS(measured); each model fitted to each record alone; cross-validated: " \
-           "fitted to the other records, predicting this one.\n\n" + "\n".join(lines) + "\n"  # fmt: skip
+    text = header + ("NRMSE = RMS(model − measured)/RMS(measured); each model fitted to each record alone; "
+                     "cross-validated: fitted to the other records, predicting this one.\n\n") + "\n".join(lines) + "\n"
     (out / "ranking.md").write_text(text)
     return text
 
@@ -458,6 +459,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)  # argparse's own one-line usage errors exit 2 too
+    args.command_line = "mr-suspension " + " ".join(shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
     func: Callable[[argparse.Namespace], int] = args.func
     try:
         return func(args)

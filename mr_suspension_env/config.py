@@ -12,9 +12,12 @@ from collections.abc import Mapping
 from dataclasses import fields
 from typing import Any
 
-from .params import MRDamperParams, PassiveDamperParams, VehicleParams
+from .checks import finite_number
+from .params import SWS_LIMIT, MRDamperParams, PassiveDamperParams, VehicleParams
 from .quarter_car import DAMPER_NAMES, QuarterCar
-from .roads import ISO8608_CLASSES
+from .roads import ISO8608_CLASSES, RoadSampler
+
+_SAMPLER = RoadSampler()  # its field defaults are the env's default training mix
 
 # Reward weights (see MRQuarterCarEnv's docstring, "Rewards"): each term is normalised by a physical
 # scale (a_ref, the rattle space, the static tire load), then weighted. Chosen from
@@ -40,18 +43,18 @@ def default_config() -> dict[str, Any]:
         "substeps": 2,  # physics substeps per control step (5 ms at 100 Hz: the accuracy-tested default)
         "episode_duration": 10.0,  # s per episode: the env truncates after episode_steps(config) steps
         "road": None,  # None: draw from road_sampler each episode; else a road spec (see roads_from_spec)
-        "road_sampler": {
-            "classes": ["A", "B", "C", "D"],
-            "class_weights": None,
-            "speed_range": [10.0, 30.0],  # m/s
-            "bump_probability": 0.2,
-            "bump_height_range": [0.02, 0.06],  # m
-            "bump_length_range": [1.0, 3.0],  # m
+        "road_sampler": {  # RoadSampler's own defaults: classes A–D, 10–30 m/s, bumps 2–6 cm with p 0.2
+            "classes": list(_SAMPLER.classes),
+            "class_weights": _SAMPLER.class_weights,
+            "speed_range": list(_SAMPLER.speed_range),  # m/s
+            "bump_probability": _SAMPLER.bump_probability,
+            "bump_height_range": list(_SAMPLER.bump_height_range),  # m
+            "bump_length_range": list(_SAMPLER.bump_length_range),  # m
         },
         "reward": {
             "weights": dict(DEFAULT_REWARD_WEIGHTS),
             "a_ref": 1.0,  # m/s², body-acceleration scale
-            "sws_limit": 0.08,  # m, rattle space (also the bump-stop termination limit)
+            "sws_limit": SWS_LIMIT,  # m, rattle space (also the bump-stop termination limit)
             "acc_weighting": "none",  # "none" or "wk" (ISO 2631-1 Wk, a causal filter in the env state)
         },
         "observation": {
@@ -107,13 +110,7 @@ def _number(cfg: Mapping[str, Any], path: str, *, positive=False, non_negative=F
     node: Any = cfg
     for part in path.split("."):
         node = node[part]
-    ok = isinstance(node, (int, float)) and not isinstance(node, bool) and math.isfinite(node)
-    ok = ok and (not integer or float(node).is_integer())
-    ok = ok and (not positive or node > 0) and (not non_negative or node >= 0)
-    if not ok:
-        kind = "positive integer" if integer else "positive number" if positive else "non-negative number"
-        raise ValueError(f"config {path!r} must be a finite {kind}, got {node!r}")
-    return float(node)
+    return finite_number(node, f"config {path!r}", positive=positive, non_negative=non_negative, integer=integer)
 
 
 def _range(cfg: Mapping[str, Any], path: str, *, positive: bool) -> None:

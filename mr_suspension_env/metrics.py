@@ -14,6 +14,8 @@ from functools import lru_cache
 import numpy as np
 from scipy import signal
 
+from .params import SWS_LIMIT
+
 # ISO 2631-1 Annex A, Wk: (f1, f2) band limits; f3, f4, Q4 transition; f5, Q5, f6, Q6 upward step.
 WK_F1, WK_F2, WK_Q1 = 0.4, 100.0, 1.0 / math.sqrt(2.0)
 WK_F3, WK_F4, WK_Q4 = 12.5, 12.5, 0.63
@@ -22,7 +24,7 @@ WK_F5, WK_Q5, WK_F6, WK_Q6 = 2.37, 0.91, 3.35, 0.91
 # Below this rate the bilinear transform warps Wk's band noticeably; filter at a multiple instead.
 WK_MIN_FILTER_RATE = 2000.0  # Hz
 
-DEFAULT_RATTLE_LIMIT = 0.08  # m, ± suspension travel to the bump stops
+DEFAULT_RATTLE_LIMIT = SWS_LIMIT  # m, ± suspension travel to the bump stops
 
 # ISO 2631-1 Annex C: likely reactions to a_w in public transport (the bands overlap on purpose).
 COMFORT_BANDS = (

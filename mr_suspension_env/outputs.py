@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import datetime
 import os
 import shutil
 import sys
@@ -12,6 +13,11 @@ from pathlib import Path
 from typing import IO
 
 STDOUT = "-"
+
+
+def stamp(command: str) -> str:
+    """The line that opens a generated Markdown table: the command and the date that made it."""
+    return f"_Made by `{command}` on {datetime.date.today().isoformat()}._\n\n"
 
 
 class OutputError(ValueError):

@@ -12,11 +12,11 @@ from pathlib import Path
 import numpy as np
 
 from .quarter_car import QuarterCar
-from .roads import HarmonicRoad, Road, StepRoad
+from .roads import PAPER_ROADS, Road
 from .simulate import SimulationResult, simulate
 
 DURATION = 5.0  # s, as in the paper's figures
-ROADS: dict[str, Road] = {"harmonic": HarmonicRoad(0.1, 1.0), "step": StepRoad(0.1, 0.0)}
+ROADS: dict[str, Road] = PAPER_ROADS
 CONFIGS = (("passive", "passive", 0.0), ("MR 0 V", "mr", 0.0), ("MR 2 V", "mr", 2.0))
 QUANTITIES = (("a_body", "body acceleration", "m/s²"), ("sws", "SWS", "m"), ("dtl", "DTL", "N"))
 

@@ -10,21 +10,18 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
+from .checks import check_fields, finite_number
+
 GRAVITY = 9.80665  # m/s², standard gravity
+SWS_LIMIT = 0.08  # m, ± suspension travel to the bump stops (the rattle space of the reward and metrics)
 
 
 def _check_positive(obj: object, *names: str) -> None:
-    for name in names:
-        value = getattr(obj, name)
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-            raise ValueError(f"{type(obj).__name__}.{name} must be a positive finite number, got {value!r}")
+    check_fields(obj, positive=names, finite=())
 
 
 def _check_non_negative(obj: object, *names: str) -> None:
-    for name in names:
-        value = getattr(obj, name)
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-            raise ValueError(f"{type(obj).__name__}.{name} must be a non-negative finite number, got {value!r}")
+    check_fields(obj, non_negative=names, finite=())
 
 
 def check_bounded_hysteresis(model: object) -> None:
@@ -38,8 +35,7 @@ def check_bounded_hysteresis(model: object) -> None:
     name = type(model).__name__
     values = {k: getattr(model, k) for k in ("A", "beta", "gamma", "n")}
     for key, value in values.items():
-        if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)):
-            raise ValueError(f"{name}.{key} must be a finite number, got {value!r}")
+        finite_number(value, f"{name}.{key}")
     if values["A"] <= 0 or values["n"] <= 0:
         key = "A" if values["A"] <= 0 else "n"
         raise ValueError(f"{name}.{key} must be positive for a bounded hysteresis, got {values[key]!r}")

@@ -15,6 +15,8 @@ from numba import njit, prange
 from scipy import signal
 from scipy.interpolate import CubicSpline
 
+from .checks import finite_number
+
 ISO8608_CLASSES = {  # class → geometric-mean G_d(n0), m³ (n0 = 0.1 cycle/m, waviness 2)
     c: g * 1e-6 for c, g in zip("ABCDEFGH", (16, 64, 256, 1024, 4096, 16384, 65536, 262144), strict=True)
 }
@@ -31,19 +33,7 @@ MAX_PROFILE_POINTS = 2**24  # samples of one generated ISO 8608 profile (840 km 
 
 def _finite(value: float, name: str, *, positive: bool = False, non_negative: bool = False,
             at_most: float | None = None) -> float:  # fmt: skip
-    """``value`` as a float, checked; ``at_most`` bounds its magnitude."""
-    if isinstance(value, (bool, str)):
-        raise ValueError(f"{name} must be a number, got {value!r}")
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(x) or (positive and x <= 0) or (non_negative and x < 0):
-        kind = "positive" if positive else "non-negative" if non_negative else "finite"
-        raise ValueError(f"{name} must be a {kind} finite number, got {value!r}")
-    if at_most is not None and abs(x) > at_most:
-        raise ValueError(f"{name} must be at most {at_most:g} in magnitude, got {value!r}")
-    return x
+    return finite_number(value, name, positive=positive, non_negative=non_negative, at_most=at_most)
 
 
 class Road:
@@ -480,8 +470,8 @@ class RoadSampler:
     class_weights: tuple[float, ...] | None = None
     speed_range: tuple[float, float] = (10.0, 30.0)  # m/s
     duration: float = 10.0  # s, the episode length the roads must cover
-    bump_probability: float = 0.0
-    bump_height_range: tuple[float, float] = (0.02, 0.08)  # m
+    bump_probability: float = 0.2  # the training mix (the env config's road_sampler defaults are these)
+    bump_height_range: tuple[float, float] = (0.02, 0.06)  # m
     bump_length_range: tuple[float, float] = (1.0, 3.0)  # m
 
     def __post_init__(self) -> None:
@@ -545,6 +535,10 @@ ROAD_TYPES = {
     "sweep": SweepRoad,
     "iso8608": ISO8608Road,
 }
+
+
+# The paper's two section-4 roads (0.1 m at 1 Hz; a 0.1 m step at t = 0), by name.
+PAPER_ROADS: dict[str, Road] = {"harmonic": HarmonicRoad(0.1, 1.0), "step": StepRoad(0.1, 0.0)}
 
 
 def make_road(kind: str, **kwargs: object) -> Road:

@@ -11,6 +11,7 @@ from typing import IO
 import numpy as np
 
 from . import kernel
+from .checks import finite_number
 from .quarter_car import DEFAULT_MAX_SUBSTEP, QuarterCar
 from .roads import Road
 
@@ -68,13 +69,7 @@ class SimulationResult:
 
 
 def _positive(value: float, name: str) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number, got {value!r}") from None
-    if not (math.isfinite(x) and x > 0):
-        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-    return x
+    return finite_number(value, name, positive=True)
 
 
 def substeps(interval: float, max_substep: float) -> int:

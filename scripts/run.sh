@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job: set up, reproduce the paper's section 4, train PPO and SAC with the default configs,
-# and benchmark them against every baseline. Outputs: out/paper/, runs/, out/benchmark/report.md.
+# and benchmark them against every baseline. Outputs: out/paper/, runs/, out/benchmark/report.md, and the
+# README tables made from them (docs/results/, spliced into README.md by scripts/results.py).
 #   bash scripts/run.sh           full budgets (10 minutes on a clean 2-core machine, set-up included)
 #   bash scripts/run.sh --quick   small budgets (about 1 minute), for a look
 set -euo pipefail
@@ -18,4 +19,6 @@ $PY train.py --algo ppo --seed 0 --run-dir runs/ppo_seed0 --force "${PPO_STEPS[@
 $PY train.py --algo sac --seed 0 --run-dir runs/sac_seed0 --force "${SAC_STEPS[@]}"
 $PY evaluate.py --policies passive mr-0V mr-2V constant skyhook skyhook_continuous groundhook hybrid add sh_add \
   clipped_optimal inverse_model runs/ppo_seed0 runs/sac_seed0 --out out/benchmark --force
-echo "report: out/benchmark/report.md"
+# README's measured tables come from these outputs: docs/results/, docs/benchmark/ and README.md are rewritten
+$PY scripts/results.py collect
+echo "report: out/benchmark/report.md (README tables updated from it: git diff README.md docs/)"

@@ -14,25 +14,17 @@ the states. Sign: F > 0 resists extension (F·v > 0 dissipates).
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
 
+from ..checks import check_fields as _check_fields
+
 
 def check_fields(obj: object, positive: tuple[str, ...] = (), non_negative: tuple[str, ...] = ()) -> None:
     """Every field finite; the named ones positive / non-negative. Errors name the field."""
-    for f in fields(obj):  # type: ignore[arg-type]
-        value = getattr(obj, f.name)
-        if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)):
-            raise ValueError(f"{type(obj).__name__}.{f.name} must be a finite number, got {value!r}")
-    for name in positive:
-        if getattr(obj, name) <= 0:
-            raise ValueError(f"{type(obj).__name__}.{name} must be positive, got {getattr(obj, name)!r}")
-    for name in non_negative:
-        if getattr(obj, name) < 0:
-            raise ValueError(f"{type(obj).__name__}.{name} must be non-negative, got {getattr(obj, name)!r}")
+    _check_fields(obj, positive, non_negative)
 
 
 @dataclass(frozen=True)

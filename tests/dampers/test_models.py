@@ -115,8 +115,8 @@ def test_no_model_returns_a_non_finite_force(name, amplitude, frequency, voltage
     [
         ("bingham", {"c0": -1.0}, "c0"),
         ("herschel_bulkley", {"M": 0.0}, "M"),
-        ("bouc_wen", {"n": 0.0}, "n must be positive"),
-        ("bouc_wen", {"n": -2.0}, "n must be positive"),
+        ("bouc_wen", {"n": 0.0}, "n must be a positive"),
+        ("bouc_wen", {"n": -2.0}, "n must be a positive"),
         ("modified_bouc_wen", {"c1": math.nan}, "c1"),
         ("bouc_wen_mass", {"m": -5.0}, "m must be"),
         ("bouc_wen", {"beta": -6000.0}, "beta \\+ gamma"),

@@ -1,0 +1,113 @@
+"""README's measured tables, from the main job's outputs: ``collect`` writes them into docs/ (each with
+the date and the command that made it), ``splice`` puts docs/ into README.md between its markers, and
+``check`` (run by the test suite) fails when README.md and docs/ disagree.
+
+    .venv/bin/python scripts/results.py collect   # after bash scripts/run.sh: out/, runs/ -> docs/
+    .venv/bin/python scripts/results.py splice    # docs/ -> README.md
+    .venv/bin/python scripts/results.py check
+
+A README block is ``<!-- results: docs/PATH.md -->`` … ``<!-- /results -->``; its body is that file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import re
+import shutil
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+README = ROOT / "README.md"
+BLOCK = re.compile(r"(<!-- results: (?P<path>\S+) -->\n)(?P<body>.*?)(<!-- /results -->)", re.S)
+MAIN_JOB = "bash scripts/run.sh"
+
+
+def _stamp(what: str) -> str:
+    return f"_{what} `{MAIN_JOB}` on {dt.date.today().isoformat()}._\n\n"
+
+
+def _ranking(report: str) -> str:
+    """The ISO ranking table of an evaluate.py report."""
+    section = report.split("## Ranking over the ISO 8608 scenarios", 1)[1]
+    return "\n".join(line for line in section.splitlines() if line.startswith("|")) + "\n"
+
+
+def _training_table(runs: Path) -> str:
+    from agents.baselines import env_config_for, make_controller, tuned_values
+    from agents.rollout import episode_returns
+    from agents.training import VALIDATION_SEED
+
+    rows, refs = [], None
+    for algo in ("ppo", "sac"):
+        info = json.loads((runs / f"{algo}_seed0" / "run_info.json").read_text())
+        hp, episodes = info["hyperparameters"], info["validation"]["episodes"]
+        if refs is None:  # the baselines on the same validation roads, with the run's env config
+            refs = {}
+            for name in ("passive", "constant", "mr-0V", "hybrid"):
+                c = make_controller(name)
+                cfg = env_config_for(c, hp.get("env_config"))
+                refs[name] = float(episode_returns(c, cfg, episodes, VALIDATION_SEED).mean())
+        rows.append(f"| {algo.upper()} `{info['config_file'] and Path(info['config_file']).name}` | "
+                    f"{info['num_timesteps'] / 1e6:.2f} M | {info['wall_seconds'] / 60:.1f} min | "
+                    f"**{info['best_validation_return']:.0f}** | {refs['passive']:.0f} | {refs['constant']:.0f} | "
+                    f"{refs['mr-0V']:.0f} | {refs['hybrid']:.0f} |")
+    volts = tuned_values()["constant"]["voltage"]
+    head = (f"| run | steps | wall time | best validation return | passive | constant ({volts:.2g} V, tuned) | mr-0V "
+            "| hybrid |\n|---|---|---|---|---|---|---|---|\n")
+    return head + "\n".join(rows) + "\n"
+
+
+def collect(out: Path, runs: Path) -> None:
+    docs = ROOT / "docs"
+    (docs / "results").mkdir(parents=True, exist_ok=True)
+    section4 = (out / "paper" / "section4_table.md").read_text()
+    (docs / "results" / "section4.md").write_text(_stamp("Made by `mr-suspension paper`, run by") + section4)
+    report = (out / "benchmark" / "report.md").read_text()
+    bench = docs / "benchmark"
+    bench.mkdir(exist_ok=True)
+    (bench / "report.md").write_text(report)
+    for png in ("tradeoff.png", "time_step.png"):
+        shutil.copyfile(out / "benchmark" / png, bench / png)
+    (docs / "results" / "ranking.md").write_text(_stamp("Ranking from `evaluate.py`, run by") + _ranking(report))
+    (docs / "results" / "training.md").write_text(_stamp("Validation returns (16 roads), run by")
+                                                   + _training_table(runs))  # fmt: skip
+
+
+def spliced(readme: str) -> str:
+    def body(m: re.Match) -> str:
+        path = ROOT / m["path"]
+        if not path.is_file():
+            raise SystemExit(f"results: README block names {m['path']}, which does not exist")
+        return m.group(1) + path.read_text().rstrip("\n") + "\n" + m.group(4)
+
+    return BLOCK.sub(body, readme)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="scripts/results.py", description=__doc__.splitlines()[0])
+    p.add_argument("command", choices=("collect", "splice", "check"))
+    p.add_argument("--out", default=str(ROOT / "out"), help="the main job's out/ folder")
+    p.add_argument("--runs", default=str(ROOT / "runs"), help="the main job's runs/ folder")
+    args = p.parse_args(argv)
+    if args.command == "collect":
+        sys.path.insert(0, str(ROOT))
+        collect(Path(args.out), Path(args.runs))
+        args.command = "splice"
+    text = README.read_text()
+    new = spliced(text)
+    if args.command == "check":
+        if new != text:
+            print("results: README.md's tables differ from docs/; run `python scripts/results.py splice`",
+                  file=sys.stderr)  # fmt: skip
+            return 1
+        return 0
+    README.write_text(new)
+    print(f"spliced {len(BLOCK.findall(text))} tables into {README}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
