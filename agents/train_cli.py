@@ -110,6 +110,8 @@ def run(args: argparse.Namespace) -> int:
                   args.force, progress_bar=not args.no_progress)  # fmt: skip
     except (ConfigError, FileExistsError, FileNotFoundError, ValueError) as exc:
         return _error(str(exc))
+    except OSError as exc:  # an unwritable run folder, a full disk
+        return _error(f"{exc.filename or ''}: {exc.strerror or exc}")
     best = s["best_validation_return"]
     state = "interrupted, checkpoint saved" if s["interrupted"] else "done"
     print(

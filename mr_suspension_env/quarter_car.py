@@ -102,6 +102,9 @@ class QuarterCar:
         (it would blow up to inf within a few steps), naming the parameters of that mode and the
         substep that would do; ``knob`` says how the caller sets the substep."""
         rates = self.linear_rates()
+        # only decaying or oscillating modes: a growing one (not possible with positive parameters) would
+        # be the physics' own instability, which no substep cures
+        rates = rates[rates.real <= 1e-9 * np.abs(rates).max(initial=1.0)]
         worst = rates[np.argmax(np.abs(rates))]
         if _rk4_stable(rates * h):
             return

@@ -26,7 +26,7 @@ MAIN_JOB = "bash scripts/run.sh"
 
 
 def _stamp(what: str) -> str:
-    return f"_{what} `{MAIN_JOB}` on {dt.date.today().isoformat()}._\n\n"
+    return f"_Made by `{MAIN_JOB}` on {dt.date.today().isoformat()} ({what})._\n\n"
 
 
 def _ranking(report: str) -> str:
@@ -64,16 +64,17 @@ def collect(out: Path, runs: Path) -> None:
     docs = ROOT / "docs"
     (docs / "results").mkdir(parents=True, exist_ok=True)
     section4 = (out / "paper" / "section4_table.md").read_text()
-    (docs / "results" / "section4.md").write_text(_stamp("Made by `mr-suspension paper`, run by") + section4)
+    (docs / "results" / "section4.md").write_text(_stamp("`mr-suspension paper --out out/paper`") + section4)
     report = (out / "benchmark" / "report.md").read_text()
     bench = docs / "benchmark"
     bench.mkdir(exist_ok=True)
     (bench / "report.md").write_text(report)
     for png in ("tradeoff.png", "time_step.png"):
         shutil.copyfile(out / "benchmark" / png, bench / png)
-    (docs / "results" / "ranking.md").write_text(_stamp("Ranking from `evaluate.py`, run by") + _ranking(report))
-    (docs / "results" / "training.md").write_text(_stamp("Validation returns (16 roads), run by")
-                                                   + _training_table(runs))  # fmt: skip
+    ranking_note = "`evaluate.py ... --out out/benchmark`; full report: docs/benchmark/report.md"
+    (docs / "results" / "ranking.md").write_text(_stamp(ranking_note) + _ranking(report))
+    training_note = "`train.py --algo ppo|sac --seed 0`; validation returns on the 16 validation roads"
+    (docs / "results" / "training.md").write_text(_stamp(training_note) + _training_table(runs))
 
 
 def spliced(readme: str) -> str:

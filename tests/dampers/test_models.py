@@ -151,3 +151,30 @@ def test_every_model_plugs_into_the_quarter_car(name):
     assert np.all(np.isfinite(r.sws)) and np.abs(r.sws).max() > 0
     if make_damper(name).mass:  # eq. 20 still holds with the solved algebraic loop
         np.testing.assert_allclose(240 * r.a_body, -16000 * r.sws - r.damper_force, atol=1e-6)
+
+
+@pytest.mark.parametrize("name", ["bouc_wen", "bouc_wen_mass", "modified_bouc_wen", "modified_bouc_wen_mass",
+                                  "bouc_wen_variable_damping"])  # fmt: skip
+@pytest.mark.parametrize(("kwargs", "match"), [({"gamma": -1e6}, "gamma must be >= 0"),
+                                               ({"beta": -1e9}, "beta \\+ gamma must be > 0"),
+                                               ({"A": 0.0}, "A must be a positive")])  # fmt: skip
+def test_parameters_outside_the_bounded_hysteresis_region_are_refused(name, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        make_damper(name, **kwargs)
+
+
+def test_gamma_below_zero_really_lets_z_run_away():
+    """Why γ < 0 is refused: Table 1 with γ = −10⁶, driven by a sine stroke, takes z far past z_max."""
+    from mr_suspension_env.dampers.bouc_wen import bouc_wen_rate
+    from mr_suspension_env.params import MRDamperParams
+
+    d = MRDamperParams()
+    beta, gamma, z_max = d.beta, -1e6, (d.A / (d.beta - 1e6)) ** 0.5
+    t = np.linspace(0.0, 2.0, 200_001)
+    r = 0.05 * 2 * np.pi * np.cos(2 * np.pi * t)  # stroke rate of a 5 cm, 1 Hz sine
+    z = 0.0
+    for k in range(t.size - 1):  # explicit Euler at 10 µs: fine for this check
+        z += (t[k + 1] - t[k]) * bouc_wen_rate(z, r[k], d.A, beta, gamma, 2.0)
+        if abs(z) > 10 * z_max:
+            break
+    assert abs(z) > 10 * z_max and t[k] > 0.25  # it ran away after the first reversal (t = 0.25 s)
