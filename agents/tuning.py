@@ -10,6 +10,7 @@ Deterministic for a seed.
 
 from __future__ import annotations
 
+import datetime
 import itertools
 import math
 from collections.abc import Callable, Mapping
@@ -93,18 +94,26 @@ def tune_all(episodes: int = 64, seed: int = 7, names: list[str] | None = None) 
     return {name: tune_controller(name, episodes, seed) for name in (names or list(GRIDS))}
 
 
+def _shown(path: Path) -> str:
+    """``path`` relative to the working folder when it lies inside it (as a user would type it)."""
+    try:
+        return path.resolve().relative_to(Path.cwd().resolve()).as_posix()
+    except ValueError:
+        return path.as_posix()
+
+
 def write_baselines(results: Mapping[str, Mapping[str, Any]], path: Path, episodes: int, seed: int) -> Path:
     """configs/baselines.yml: the tuned values, the objective they reached, and the command."""
     header = (
         "# Tuned baseline parameters, written by:\n"
-        f"#   mr-suspension tune-baselines --episodes {episodes} --seed {seed} --out {path.as_posix()}\n"
+        f"#   mr-suspension tune-baselines --episodes {episodes} --seed {seed} --out {_shown(path)}\n"
         "# Objective: mean episode return of MRQuarterCar-v0's default reward on training-sampler roads\n"
         f"# ({episodes} episodes, seed {seed}; never the evaluation suite). objective_0V: constant 0 V on the\n"
         "# same roads. Edit by re-running the command, not by hand.\n"
     )
     references = {name: reference_objective(name, episodes, seed) for name in ("passive", "mr-0V", "mr-2V")}
     body = {"tuning": {"episodes": episodes, "seed": seed, "objective": "mean episode return, default reward",
-                       "reference_objectives": references},
+                       "date": datetime.date.today().isoformat(), "reference_objectives": references},
             "controllers": {k: dict(v) for k, v in results.items()}}  # fmt: skip
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + ".tmp")

@@ -7,10 +7,11 @@ tuning:
   episodes: 64
   seed: 7
   objective: mean episode return, default reward
+  date: '2026-12-14'
   reference_objectives:
     passive: -8590.931013110563
     mr-0V: -9985.134764634151
-    mr-2V: -17834.531965181555
+    mr-2V: -17834.53196518156
 controllers:
   constant:
     params:
@@ -21,7 +22,7 @@ controllers:
     params:
       v_on: 0.4375
       v_off: 0.0
-    objective: -7777.795765441841
+    objective: -7777.79576544184
     objective_0V: -9985.134764634151
   skyhook_continuous:
     params:
@@ -39,7 +40,7 @@ controllers:
     params:
       alpha: 1.0
       gain: 2.375
-    objective: -7483.25067212737
+    objective: -7483.250672127371
     objective_0V: -9985.134764634151
   add:
     params:

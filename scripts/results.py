@@ -3,6 +3,7 @@ the date and the command that made it), ``splice`` puts docs/ into README.md bet
 ``check`` (run by the test suite) fails when README.md and docs/ disagree.
 
     .venv/bin/python scripts/results.py collect   # after bash scripts/run.sh: out/, runs/ -> docs/
+    .venv/bin/python scripts/results.py tuning    # after mr-suspension tune-baselines: its table
     .venv/bin/python scripts/results.py splice    # docs/ -> README.md
     .venv/bin/python scripts/results.py check
 
@@ -60,6 +61,25 @@ def _training_table(runs: Path) -> str:
     return head + "\n".join(rows) + "\n"
 
 
+def tuning_table() -> str:
+    """The tuned laws' objectives from configs/baselines.yml (what `tune-baselines` measured)."""
+    import yaml
+
+    from agents.baselines import BASELINES_FILE
+
+    data = yaml.safe_load(BASELINES_FILE.read_text())
+    t = data["tuning"]
+    scores = {**t["reference_objectives"], **{k: v["objective"] for k, v in data["controllers"].items()}}
+    volts = data["controllers"]["constant"]["params"]["voltage"]
+    names = {"constant": f"constant {volts:.2g} V"}
+    best = max(scores, key=scores.get)
+    cells = [f"**{scores[k]:.0f}**" if k == best else f"{scores[k]:.0f}" for k in scores]
+    command = f"mr-suspension tune-baselines --episodes {t['episodes']} --seed {t['seed']}"
+    return (f"_Made by `{command}` on {t.get('date', 'an unrecorded date')} (configs/baselines.yml)._\n\n"
+            "| " + " | ".join(names.get(k, k) for k in scores) + " |\n|" + "---|" * len(scores) + "\n"
+            "| " + " | ".join(cells) + " |\n")
+
+
 def collect(out: Path, runs: Path) -> None:
     docs = ROOT / "docs"
     (docs / "results").mkdir(parents=True, exist_ok=True)
@@ -75,6 +95,7 @@ def collect(out: Path, runs: Path) -> None:
     (docs / "results" / "ranking.md").write_text(_stamp(ranking_note) + _ranking(report))
     training_note = "`train.py --algo ppo|sac --seed 0`; validation returns on the 16 validation roads"
     (docs / "results" / "training.md").write_text(_stamp(training_note) + _training_table(runs))
+    (docs / "results" / "tuning.md").write_text(tuning_table())
 
 
 def spliced(readme: str) -> str:
@@ -89,13 +110,17 @@ def spliced(readme: str) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="scripts/results.py", description=__doc__.splitlines()[0])
-    p.add_argument("command", choices=("collect", "splice", "check"))
+    p.add_argument("command", choices=("collect", "tuning", "splice", "check"),
+                   help="collect: the main job's tables (and tuning); tuning: the table of configs/baselines.yml")
     p.add_argument("--out", default=str(ROOT / "out"), help="the main job's out/ folder")
     p.add_argument("--runs", default=str(ROOT / "runs"), help="the main job's runs/ folder")
     args = p.parse_args(argv)
-    if args.command == "collect":
+    if args.command in ("collect", "tuning"):
         sys.path.insert(0, str(ROOT))
-        collect(Path(args.out), Path(args.runs))
+        if args.command == "collect":
+            collect(Path(args.out), Path(args.runs))
+        else:
+            (ROOT / "docs" / "results" / "tuning.md").write_text(tuning_table())
         args.command = "splice"
     text = README.read_text()
     new = spliced(text)

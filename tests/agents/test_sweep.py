@@ -54,11 +54,16 @@ def sweep_args(tiny, run_dir, *extra):
             "--search", str(tiny / "search.yml"), "--run-dir", str(run_dir), *extra]  # fmt: skip
 
 
-def load(storage, name):
+def load_trials(storage, name):
+    """The study's trials, read with an engine that is closed again (a leaked connection is an error)."""
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    return optuna.load_study(study_name=name, storage=storage)
+    rdb = optuna.storages.RDBStorage(storage)
+    try:
+        return optuna.load_study(study_name=name, storage=rdb).trials
+    finally:
+        rdb.engine.dispose()
 
 
 def test_search_space_errors_name_the_key(tmp_path):
@@ -94,8 +99,7 @@ def test_tiny_sweep_on_sqlite_completes_and_writes_the_best_config(tiny):
     s = sweep("ppo", 3, sampler="random", pruner="none", run_dir=run, config_path=tiny / "ppo.yml",
               search_path=tiny / "search.yml", log=lambda _: None)  # fmt: skip
     assert s["states"] == {"COMPLETE": 3}
-    study = load(f"sqlite:///{run / 'study.db'}", "ppo-sweep")
-    trials = study.trials
+    trials = load_trials(f"sqlite:///{run / 'study.db'}", "ppo-sweep")
     assert len({json.dumps(t.params, sort_keys=True) for t in trials}) == 3  # three different draws
     assert all(max(t.intermediate_values) >= 512 for t in trials)  # validation reported to Optuna
     best = max(trials, key=lambda t: t.value)
@@ -125,8 +129,7 @@ def run_two_workers(tiny, storage, n_trials=4):
     for p in procs:
         _, err = p.communicate(timeout=600)
         assert p.returncode == 0, err
-    study = load(storage, name)
-    trials = study.trials
+    trials = load_trials(storage, name)
     numbers = [t.number for t in trials]
     assert len(numbers) == len(set(numbers)) and len(trials) >= n_trials
     assert all(t.state.name == "COMPLETE" for t in trials)
@@ -167,7 +170,7 @@ def test_a_killed_worker_leaves_the_study_usable_and_its_trial_is_retried(tiny):
             assert first.poll() is None and time.monotonic() < deadline
             if (tiny / "study.db").exists():
                 try:
-                    running = [t for t in load(storage, "ppo-sweep").trials
+                    running = [t for t in load_trials(storage, "ppo-sweep")
                                if t.state.name == "RUNNING" and len(t.params) == 3]  # fmt: skip
                 except Exception:  # the study is still being created
                     running = []
@@ -177,13 +180,13 @@ def test_a_killed_worker_leaves_the_study_usable_and_its_trial_is_retried(tiny):
         first.wait()
     killed_at = time.monotonic()
     killed = running[0]
-    assert load(storage, "ppo-sweep").trials[killed.number].state.name == "RUNNING"  # stuck until noticed
+    assert load_trials(storage, "ppo-sweep")[killed.number].state.name == "RUNNING"  # stuck until noticed
     # A heartbeat is stale after 2 s (twice the interval): the second worker must start later than that.
     time.sleep(max(0.0, 2.2 - (time.monotonic() - killed_at)))
     res = subprocess.run(sweep_args(tiny, tiny / "w2", "--n-trials", "3", *common), capture_output=True, text=True,
                          timeout=600, cwd=ROOT)  # fmt: skip
     assert res.returncode == 0, res.stderr
-    trials = load(storage, "ppo-sweep").trials
+    trials = load_trials(storage, "ppo-sweep")
     assert trials[killed.number].state.name == "FAIL"
     retry = [t for t in trials if t.system_attrs.get("failed_trial") == killed.number]
     assert len(retry) == 1 and retry[0].state.name == "COMPLETE"
@@ -218,4 +221,4 @@ def test_a_worker_with_another_config_cannot_join_the_study(tiny):
     with pytest.raises(SweepError, match="different base_config"):
         sweep("ppo", 2, sampler="random", pruner="none", run_dir=run, config_path=tiny / "other.yml",
               search_path=tiny / "search.yml", log=lambda _: None)  # fmt: skip
-    assert len(load(f"sqlite:///{run / 'study.db'}", "ppo-sweep").trials) == 1  # nothing ran
+    assert len(load_trials(f"sqlite:///{run / 'study.db'}", "ppo-sweep")) == 1  # nothing ran
