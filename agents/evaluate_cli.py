@@ -21,8 +21,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-progress", action="store_true")
 
 
-def run(args: argparse.Namespace) -> int:
-    command = "evaluate.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+def run(args: argparse.Namespace, command: str | None = None) -> int:
+    """``command``: the command line to record in the report (default: this process's)."""
+    command = command or "evaluate.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     try:
         out = evaluate(args.policies, args.suite, args.seeds, args.out, args.scenarios, args.force, command,
                        progress=not args.no_progress)  # fmt: skip
@@ -36,7 +37,8 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="evaluate.py", description="Benchmark policies on MRQuarterCar-v0.")
+def main(argv: Sequence[str] | None = None, prog: str = "evaluate.py") -> int:
+    p = argparse.ArgumentParser(prog=prog, description="Benchmark policies on MRQuarterCar-v0.")
     add_arguments(p)
-    return run(p.parse_args(argv))
+    argv = list(sys.argv[1:] if argv is None else argv)
+    return run(p.parse_args(argv), " ".join([prog, *(shlex.quote(a) for a in argv)]))

@@ -124,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="train.py", description="Train PPO or SAC on MRQuarterCar-v0.")
+def main(argv: Sequence[str] | None = None, prog: str = "train.py") -> int:
+    p = argparse.ArgumentParser(prog=prog, description="Train PPO or SAC on MRQuarterCar-v0.")
     add_arguments(p)
     return run(p.parse_args(argv))

@@ -402,19 +402,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="overwrite an earlier comparison in --out")
     p.set_defaults(func=cmd_compare_models)
 
-    from agents.train_cli import add_arguments as add_train_arguments
-    from agents.train_cli import run as run_train
-
-    p = sub.add_parser("train", help="train PPO or SAC (same as train.py)")
-    add_train_arguments(p)
-    p.set_defaults(func=run_train)
-
-    from agents.evaluate_cli import add_arguments as add_evaluate_arguments
-    from agents.evaluate_cli import run as run_evaluate
-
-    p = sub.add_parser("evaluate", help="benchmark baselines and trained agents (same as evaluate.py)")
-    add_evaluate_arguments(p)
-    p.set_defaults(func=run_evaluate)
+    # train and evaluate belong to the application layer (agents/): listed here, handed their arguments
+    # by main(), so the physics package never imports agents just to parse a command line
+    for name, what in APPLICATION_COMMANDS.items():
+        sub.add_parser(name, help=what, add_help=False)
 
     from .identify import FITTABLE
 
@@ -456,10 +447,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+APPLICATION_COMMANDS = {"train": "train PPO or SAC (same as train.py; --help for its flags)",
+                        "evaluate": "benchmark baselines and trained agents (as evaluate.py; --help for its flags)"}
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in APPLICATION_COMMANDS:
+        if argv[0] == "train":
+            from agents.train_cli import main as app_main
+        else:
+            from agents.evaluate_cli import main as app_main
+        return app_main(argv[1:], prog=f"mr-suspension {argv[0]}")
     parser = build_parser()
     args = parser.parse_args(argv)  # argparse's own one-line usage errors exit 2 too
-    args.command_line = "mr-suspension " + " ".join(shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
+    args.command_line = "mr-suspension " + " ".join(shlex.quote(a) for a in argv)
     func: Callable[[argparse.Namespace], int] = args.func
     try:
         return func(args)

@@ -47,3 +47,21 @@ def test_existing_output_is_not_overwritten_without_force(tmp_path, capsys):
     assert out.read_text() == "precious" and "--force" in capsys.readouterr().err
     assert main(["simulate", "--duration", "0.1", "--out", str(out), "--force"]) == 0
     assert out.read_text().startswith("t,")
+
+
+def test_the_physics_command_line_does_not_import_the_application_layer():
+    code = ("import sys; from mr_suspension_env import cli; cli.build_parser(); "
+            "print([m for m in sys.modules if m == 'agents' or m.startswith('agents.')])")  # fmt: skip
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip() == "[]"
+
+
+@pytest.mark.parametrize("command", ["train", "evaluate"])
+def test_train_and_evaluate_are_handed_their_own_flags(command, capsys):
+    from mr_suspension_env import cli
+
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main([command, "--help"])
+    assert exit_info.value.code == 0
+    assert f"usage: mr-suspension {command}" in capsys.readouterr().out
