@@ -33,7 +33,7 @@ class Controller:
         missing = [u for u in self.uses if u not in self.observation_names]
         if missing:
             raise ValueError(f"{self.name} needs observation entries {missing}; enable them with "
-                             f"config['observation'] = {dict(self.observation_config)}")  # fmt: skip
+                             f"config['observation'] = {dict(self.observation_config)}")
         self._idx = {u: self.observation_names.index(u) for u in self.uses}
         unknown = set(params) - set(self.params)
         if unknown:
@@ -58,7 +58,7 @@ class Controller:
         raise NotImplementedError
 
     def predict(self, observation: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
-                deterministic: bool = True) -> tuple[np.ndarray, Any]:  # fmt: skip
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
         """SB3's signature: one observation (d,) gives an action (1,); a batch (n, d) gives (n, 1)."""
         obs = np.asarray(observation)
         single = obs.ndim == 1

@@ -207,7 +207,7 @@ class ClippedOptimal(Controller):
         vehicle = vehicle or VehicleParams()
         rw = reward or default_config()["reward"]
         self.K = quarter_car_lqr(vehicle, rw["weights"], rw["a_ref"], rw["sws_limit"], vehicle.static_tire_load,
-                                 self.values["rho"])[0]  # fmt: skip
+                                 self.values["rho"])[0]
 
     def voltage(self, obs):
         vr = self._get(obs, "sws_rate")
@@ -254,7 +254,7 @@ class InverseModel(Controller):
         sws, vr, vb = self._get(obs, "sws"), self._get(obs, "sws_rate"), self._get(obs, "v_body")
         f_des = self.values["c_sky"] * vb
         f_grid = (self._yield[None, :] * np.sign(vr)[:, None] + self._visc[None, :] * vr[:, None]
-                  + self._k1 * sws[:, None])  # fmt: skip
+                  + self._k1 * sws[:, None])
         target = np.where(f_des * vr > 0, f_des, 0.0)
         return self._u[np.argmin(np.abs(f_grid - target[:, None]), axis=1)]
 
@@ -275,7 +275,7 @@ CONTROLLERS: dict[str, type[Controller]] = {
     )
 }
 PRESETS: dict[str, tuple[str, dict[str, float]]] = {"mr-0V": ("constant", {"voltage": 0.0}),
-                                                     "mr-2V": ("constant", {"voltage": 2.0})}  # fmt: skip
+                                                     "mr-2V": ("constant", {"voltage": 2.0})}
 
 
 def baseline_names() -> list[str]:

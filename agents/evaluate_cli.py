@@ -12,7 +12,7 @@ from .evaluation import DEFAULT_SUITE, EvaluationError, evaluate
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--policies", nargs="*", help="baseline names, run folders and/or seed-set folders (default: "
-                   "all baselines and the newest run of each algorithm under runs/)")  # fmt: skip
+                   "all baselines and the newest run of each algorithm under runs/)")
     p.add_argument("--suite", default=str(DEFAULT_SUITE), help="suite YAML (default configs/eval.yml)")
     p.add_argument("--scenarios", nargs="*", help="subset of the suite's scenarios")
     p.add_argument("--seeds", type=int, help="use the first N evaluation seeds of the suite")
@@ -26,7 +26,7 @@ def run(args: argparse.Namespace, command: str | None = None) -> int:
     command = command or "evaluate.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     try:
         out = evaluate(args.policies, args.suite, args.seeds, args.out, args.scenarios, args.force, command,
-                       progress=not args.no_progress)  # fmt: skip
+                       progress=not args.no_progress)
     except (EvaluationError, FileExistsError, ValueError) as exc:
         print(f"evaluate: error: {exc}", file=sys.stderr)
         return 2

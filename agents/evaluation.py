@@ -61,7 +61,7 @@ class Suite:
 
 
 def load_suite(path: str | Path = DEFAULT_SUITE, scenarios: Sequence[str] | None = None,
-               seeds: int | None = None) -> Suite:  # fmt: skip
+               seeds: int | None = None) -> Suite:
     path = Path(path)
     data = load_yaml(path, EvaluationError)
     for key in ("scenarios", "seeds"):
@@ -72,10 +72,10 @@ def load_suite(path: str | Path = DEFAULT_SUITE, scenarios: Sequence[str] | None
         raise EvaluationError(f"{path}: unknown key(s) {sorted(unknown)}; known: {', '.join(sorted(SUITE_KEYS))}")
     duration = data.get("duration", 10.0)
     if not (isinstance(duration, (int, float)) and not isinstance(duration, bool) and math.isfinite(duration)
-            and duration > 0):  # fmt: skip
+            and duration > 0):
         raise EvaluationError(f"{path}: duration must be a positive number of seconds, got {duration!r}")
     if not (isinstance(data["seeds"], list) and data["seeds"]
-            and all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in data["seeds"])):  # fmt: skip
+            and all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in data["seeds"])):
         raise EvaluationError(f"{path}: seeds must be a non-empty list of non-negative integers, got {data['seeds']!r}")
     if len(set(data["seeds"])) != len(data["seeds"]):
         raise EvaluationError(f"{path}: seeds has duplicates: {data['seeds']!r}")
@@ -87,7 +87,7 @@ def load_suite(path: str | Path = DEFAULT_SUITE, scenarios: Sequence[str] | None
             raise EvaluationError(f"{path}: scenario {name!r} needs a road 'type'")
         try:  # build it once, so a typo fails here and not after minutes of running other policies
             road_from_spec({**spec, **({"seed": data["seeds"][0]} if spec["type"] == "iso8608" else {})},
-                           float(duration))  # fmt: skip
+                           float(duration))
         except ValueError as exc:
             raise EvaluationError(f"{path}: scenario {name!r}: {exc}") from None
     chosen = list(scenarios) if scenarios else list(all_scenarios)
@@ -129,7 +129,7 @@ class TrainedPolicy:
         shape = self.model.observation_space.shape
         if shape != (observation_dim,):
             raise EvaluationError(f"{model_path}: trained for observations of shape {shape}, but the evaluation env "
-                                  f"gives ({observation_dim},)")  # fmt: skip
+                                  f"gives ({observation_dim},)")
         self.normalizer = None
         norm = run_dir / "vecnormalize.pkl"
         if not norm.exists():
@@ -231,7 +231,7 @@ def run_policy(policy: Any, env_config: Mapping[str, Any], suite: Suite) -> tupl
     rows = []
     for i, (scenario, seed, _) in enumerate(episodes):
         m = episode_metrics(hist["a_body"][i], hist["sws"][i], hist["dtl"][i], hist["voltage"][i],
-                            hist["damper_force"][i], hist["damper_velocity"][i], fs, load)  # fmt: skip
+                            hist["damper_force"][i], hist["damper_velocity"][i], fs, load)
         rows.append({"scenario": scenario, "seed": seed, "return": float(returns[i]), **m})
     return rows, {"episodes": episodes, "control_frequency": fs, **hist}
 
@@ -244,14 +244,14 @@ def constant_voltage_curve(suite: Suite, voltages: Sequence[float] = tuple(np.li
         c = make_controller("constant", voltage=float(v))
         rows, _ = run_policy(c, env_config_for(c), iso)
         curve.append({"voltage": float(v), "acc_aw": float(np.mean([r["acc_aw"] for r in rows])),
-                      "dtl_rms_ratio": float(np.mean([r["dtl_rms_ratio"] for r in rows]))})  # fmt: skip
+                      "dtl_rms_ratio": float(np.mean([r["dtl_rms_ratio"] for r in rows]))})
     return curve
 
 
 # --- report --------------------------------------------------------------------------------------------
 REPORT_METRICS = (("return", "return", True), ("acc_aw", "a_w (m/s²)", False), ("acc_rms", "RMS a_B (m/s²)", False),
                   ("sws_rms", "RMS SWS (m)", False), ("dtl_rms_ratio", "RMS DTL/load", False),
-                  ("acc_vdv", "VDV (m/s^1.75)", False))  # fmt: skip
+                  ("acc_vdv", "VDV (m/s^1.75)", False))
 
 
 def _ci95(values: np.ndarray) -> float:
@@ -275,7 +275,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[tuple[str, str], dict[str, tup
     out = {}
     for key, rs in groups.items():
         out[key] = {m: (float(np.mean(v)), _ci95(v)) for m in (m for m, _, _ in REPORT_METRICS)
-                    for v in [_samples(rs, m)]}  # fmt: skip
+                    for v in [_samples(rs, m)]}
     return out
 
 
@@ -297,14 +297,14 @@ def seed_set_lines(rows: list[dict[str, Any]], scenarios: list[str]) -> list[str
     iso = [sc for sc in scenarios if sc.startswith(ISO_PREFIX)] or scenarios
     over = "the ISO 8608 scenarios" if iso != scenarios else "all scenarios"
     lines = ["## Across training seeds", "", f"Each training seed's mean over {over} and the evaluation seeds; below, "
-             "the mean, standard deviation and 95 % t-interval across the training seeds.", ""]  # fmt: skip
+             "the mean, standard deviation and 95 % t-interval across the training seeds.", ""]
     for p in sets:
         lines += [f"### {p}", "", "| training seed | " + " | ".join(label for _, label, _ in REPORT_METRICS) + " |",
-                  "|---|" + "---|" * len(REPORT_METRICS)]  # fmt: skip
+                  "|---|" + "---|" * len(REPORT_METRICS)]
         mine = [r for r in rows if r["policy"] == p and r["scenario"] in iso]
         seeds = sorted({r["train_seed"] for r in mine})
         per_seed = {m: [float(np.mean([r[m] for r in mine if r["train_seed"] == s])) for s in seeds]
-                    for m, _, _ in REPORT_METRICS}  # fmt: skip
+                    for m, _, _ in REPORT_METRICS}
         for i, seed in enumerate(seeds):
             lines.append(f"| {seed} | " + " | ".join(f"{per_seed[m][i]:.4g}" for m, _, _ in REPORT_METRICS) + " |")
         spread = []
@@ -317,15 +317,15 @@ def seed_set_lines(rows: list[dict[str, Any]], scenarios: list[str]) -> list[str
 
 
 def write_report(rows: list[dict[str, Any]], policies: list[str], scenarios: list[str], path: Path,
-                 command: str) -> None:  # fmt: skip
+                 command: str) -> None:
     s = summarise(rows)
     lines = ["# MRQuarterCar-v0 benchmark", "", f"Command: `{command}`", "",
              "Mean ± 95 % interval over the evaluation seeds (for a seed set: across its training seeds); in "
              "brackets the change against the passive car (for the return, + is better; for the costs, − is "
-             "better); best per column in **bold** (highest return, lowest cost).", ""]  # fmt: skip
+             "better); best per column in **bold** (highest return, lowest cost).", ""]
     for sc in scenarios:
         lines += [f"## {sc}", "", "| policy | " + " | ".join(label for _, label, _ in REPORT_METRICS) + " |",
-                  "|---|" + "---|" * len(REPORT_METRICS)]  # fmt: skip
+                  "|---|" + "---|" * len(REPORT_METRICS)]
         best = {}
         for m, _, higher in REPORT_METRICS:
             vals = {p: s[(p, sc)][m][0] for p in policies}
@@ -347,7 +347,7 @@ def write_report(rows: list[dict[str, Any]], policies: list[str], scenarios: lis
     if iso:
         lines += ["## Ranking over the ISO 8608 scenarios", "",
                   "Mean rank by return over the ISO scenarios (1 = best), and mean return.", "",
-                  "| rank | policy | mean rank | mean return |", "|---|---|---|---|"]  # fmt: skip
+                  "| rank | policy | mean rank | mean return |", "|---|---|---|---|"]
         ranks = {p: [] for p in policies}
         for sc in iso:
             order = sorted(policies, key=lambda p: -s[(p, sc)]["return"][0])
@@ -365,7 +365,7 @@ def write_plots(histories: dict[str, dict], rows: list[dict[str, Any]], curve: l
 
     plt = pyplot()
     for scenario, fname, title in (("paper-harmonic", "time_harmonic.png", "Harmonic road 0.1 m, 1 Hz (cf. Fig. 18)"),
-                                   ("paper-step", "time_step.png", "Step 0.1 m (cf. Fig. 20)")):  # fmt: skip
+                                   ("paper-step", "time_step.png", "Step 0.1 m (cf. Fig. 20)")):
         fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
         drawn = False
         for label, h in histories.items():
@@ -375,7 +375,7 @@ def write_plots(histories: dict[str, dict], rows: list[dict[str, Any]], curve: l
             i = idx[0]
             t = np.arange(1, h["a_body"].shape[1] + 1) / h["control_frequency"]
             for ax, key, name in zip(axes, ("a_body", "sws", "dtl", "voltage"),
-                                     ("a_B (m/s²)", "SWS (m)", "DTL (N)", "command (V)"), strict=True):  # fmt: skip
+                                     ("a_B (m/s²)", "SWS (m)", "DTL (N)", "command (V)"), strict=True):
                 ax.plot(t, h[key][i], lw=0.9, label=label)
                 ax.set_ylabel(name)
             drawn = True
@@ -420,7 +420,7 @@ def write_plots(histories: dict[str, dict], rows: list[dict[str, Any]], curve: l
         pr = [r for r in iso_rows if r["policy"] == p]
         if pr:
             ax.plot(np.mean([r["dtl_rms_ratio"] for r in pr]), np.mean([r["acc_aw"] for r in pr]), "osD^v<>"[k % 7],
-                    color=colours[k % len(colours)], label=p)  # fmt: skip
+                    color=colours[k % len(colours)], label=p)
     ax.set_xlabel("RMS DTL / static load (road holding: lower is better)")
     ax.set_ylabel("a_w, ISO 2631-1 (comfort: lower is better) (m/s²)")
     ax.set_title("Comfort vs road holding, mean over the ISO 8608 scenarios")
@@ -431,7 +431,7 @@ def write_plots(histories: dict[str, dict], rows: list[dict[str, Any]], curve: l
 
 def evaluate(policies: Sequence[str] | None, suite_path: str | Path, seeds: int | None, out_dir: str | Path,
              scenarios: Sequence[str] | None = None, force: bool = False, command: str = "evaluate.py",
-             progress: bool = True) -> Path:  # fmt: skip
+             progress: bool = True) -> Path:
     """Run the benchmark and write the outputs into ``out_dir``: built in a temporary folder beside it
     and moved into place at the end, so a failed run never leaves a partial report looking complete."""
     out = Path(out_dir)
@@ -461,7 +461,7 @@ def evaluate(policies: Sequence[str] | None, suite_path: str | Path, seeds: int 
     curve = constant_voltage_curve(suite) if any(s.startswith(ISO_PREFIX) for s in suite.scenarios) else []
     with staged_folder(out, force) as tmp:
         columns = ["policy", "scenario", "seed", "return"] + [k for k in rows[0] if k not in
-                                                               ("policy", "scenario", "seed", "return")]  # fmt: skip
+                                                               ("policy", "scenario", "seed", "return")]
         with (tmp / "metrics.csv").open("w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=columns)
             w.writeheader()

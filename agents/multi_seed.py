@@ -62,7 +62,7 @@ def train_seeds(
     load_hyperparameters(algo, config_path)  # a bad config fails here, not in K processes
     root = Path(set_dir) if set_dir else Path("runs") / f"{algo}_seeds"
     taken = [str(member_dir(root, s)) for s in seeds if member_dir(root, s).exists() and
-             any(member_dir(root, s).iterdir())]  # fmt: skip
+             any(member_dir(root, s).iterdir())]
     if taken and not force:
         raise FileExistsError(f"run folder(s) {', '.join(taken)} exist and are not empty; pass --force to replace them")
     old = read_manifest(root) if root.exists() else None
@@ -73,7 +73,7 @@ def train_seeds(
     manifest = {"algo": algo, "seeds": members, "config_file": str(config_path) if config_path else None}
     (root / MANIFEST).write_text(json.dumps(manifest, indent=2))
     jobs = [dict(algo=algo, config_path=config_path, timesteps=timesteps, seed=s, n_envs=n_envs,
-                 run_dir=member_dir(root, s), force=force, progress_bar=False) for s in seeds]  # fmt: skip
+                 run_dir=member_dir(root, s), force=force, progress_bar=False) for s in seeds]
     results: dict[int, dict[str, Any]] = {}
     errors: dict[int, str] = {}
 
@@ -81,7 +81,7 @@ def train_seeds(
         results[seed] = summary
         best = summary["best_validation_return"]
         log(f"seed {seed}: {summary['num_timesteps']} steps in {summary['wall_seconds'] / 60:.1f} min, best validation "
-            f"return {best if best is None else round(best, 1)} → {summary['run_dir']}")  # fmt: skip
+            f"return {best if best is None else round(best, 1)} → {summary['run_dir']}")
 
     if workers == 1:
         for job in jobs:

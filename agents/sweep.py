@@ -59,7 +59,7 @@ class Param:
         if self.choices is not None:
             # Optuna's categorical choices must be scalars; lists (net_arch) travel as their JSON text
             labels = [c if c is None or isinstance(c, (bool, int, float, str)) else json.dumps(c)
-                      for c in self.choices]  # fmt: skip
+                      for c in self.choices]
             label = trial.suggest_categorical(self.name, labels)
             return self.choices[labels.index(label)]
         if self.integer:
@@ -90,7 +90,7 @@ class SearchSpace:
     def describe(self) -> str:
         """A canonical text of the space: workers joining one study must agree on it."""
         return json.dumps({"params": [p.__dict__ for p in self.params], "trial": self.trial}, sort_keys=True,
-                          default=list)  # fmt: skip
+                          default=list)
 
 
 def default_search_path(algo: str) -> Path:
@@ -148,7 +148,7 @@ def load_search_space(algo: str, path: str | Path | None = None) -> SearchSpace:
     params = tuple(_param(str(k), v, f"{path}: params.{k}") for k, v in params_spec.items())
     blocks = {}
     for key, allowed in (("trial", None), ("tpe", {"n_startup_trials"}),
-                         ("median_pruner", {"n_startup_trials", "n_warmup_steps", "interval_steps"})):  # fmt: skip
+                         ("median_pruner", {"n_startup_trials", "n_warmup_steps", "interval_steps"})):
         block = body.get(key) or {}
         if not isinstance(block, Mapping):
             raise SweepError(f"{path}: {key} must be a mapping, got {block!r}")
@@ -178,7 +178,7 @@ def apply_params(hp: Mapping[str, Any], params: tuple[Param, ...], values: Mappi
 
 
 def trial_hyperparameters(algo: str, base: Mapping[str, Any], space: SearchSpace,
-                          values: Mapping[str, Any]) -> dict[str, Any]:  # fmt: skip
+                          values: Mapping[str, Any]) -> dict[str, Any]:
     """What one trial trains with: base config, the search file's ``trial`` keys, the sampled values."""
     hp = apply_params({**base, **space.trial}, space.params, values)
     check_hyperparameters(algo, hp, f"{space.path} (a trial's hyperparameters)")
@@ -217,7 +217,7 @@ def open_storage(url: str, heartbeat: int = 60):
         try:
             return RDBStorage(url, engine_kwargs=engine_kwargs, heartbeat_interval=heartbeat,
                               grace_period=2 * heartbeat,
-                              heartbeat_stale_trial_callback=RetryHeartbeatStaleTrialCallback(max_retry=1))  # fmt: skip
+                              heartbeat_stale_trial_callback=RetryHeartbeatStaleTrialCallback(max_retry=1))
         except Exception as exc:  # SQLAlchemy raises ArgumentError, OperationalError, NoSuchModuleError, ...
             # Workers starting together on a new database race to create Optuna's tables; the loser
             # sees a duplicate table or version row and finds the schema complete a moment later.
@@ -235,7 +235,7 @@ def _storage_error(url: str, exc: Exception) -> SweepError:
     if isinstance(exc, ImportError):
         hint = " (for PostgreSQL: pip install -e '.[postgres]')"
     return SweepError(f"--storage {_redact(url)}: cannot open the study database: {type(exc).__name__}: "
-                      f"{reason}{hint}")  # fmt: skip
+                      f"{reason}{hint}")
 
 
 def make_sampler(kind: str, seed: int, space: SearchSpace):
@@ -246,7 +246,7 @@ def make_sampler(kind: str, seed: int, space: SearchSpace):
     if kind == "tpe":
         startup = space.tpe.get("n_startup_trials", 5)
         return TrialSeededSampler(lambda s: optuna.samplers.TPESampler(n_startup_trials=startup, seed=s,
-                                                                      multivariate=True), seed)  # fmt: skip
+                                                                      multivariate=True), seed)
     raise SweepError(f"--sampler must be one of {', '.join(SAMPLERS)}, got {kind!r}")
 
 
@@ -320,7 +320,7 @@ def write_results(study, algo: str, base: Mapping[str, Any], space: SearchSpace,
         last = max(t.intermediate_values) if t.intermediate_values else ""
         retry_of = RetryHeartbeatStaleTrialCallback.retried_trial_number(t)
         w.writerow([t.number, t.state.name, "" if t.value is None else t.value, last, t.user_attrs.get("worker", ""),
-                    "" if retry_of is None else retry_of, *(t.params.get(n, "") for n in names)])  # fmt: skip
+                    "" if retry_of is None else retry_of, *(t.params.get(n, "") for n in names)])
     _atomic_write(out / TRIALS_CSV, buf.getvalue())
     if not any(t.state == TrialState.COMPLETE for t in trials):
         return None
@@ -330,7 +330,7 @@ def write_results(study, algo: str, base: Mapping[str, Any], space: SearchSpace,
     header = (f"# Best trial of Optuna study {study.study_name!r}: trial {best.number}, validation return "
               f"{best.value:.1f} on a {space.trial.get('n_timesteps', base['n_timesteps'])}-step budget.\n"
               f"# The base config's budget is kept. Train it: python train.py --algo {algo} --config "
-              f"{out / BEST_CONFIG}\n")  # fmt: skip
+              f"{out / BEST_CONFIG}\n")
     path = out / BEST_CONFIG
     _atomic_write(path, header + yaml.safe_dump({ENV_ID: hp}, sort_keys=False))
     return path
@@ -382,17 +382,17 @@ def sweep(
         run.mkdir(parents=True, exist_ok=True)
     try:  # the database engine's connections are closed on every path (a finished sweep, an error, Ctrl-C)
         study = optuna.create_study(storage=the_storage, sampler=the_sampler, pruner=the_pruner, study_name=study_name,
-                                    direction="maximize", load_if_exists=True)  # fmt: skip
+                                    direction="maximize", load_if_exists=True)
         # workers joining one study must train the same thing: same algorithm, base config and search space
         identity = {"algo": algo, "base_config": json.dumps(base, sort_keys=True, default=str),
-                    "search_space": space.describe()}  # fmt: skip
+                    "search_space": space.describe()}
         for key, value in identity.items():
             stored = study.user_attrs.get(key)
             if stored is None:
                 study.set_user_attr(key, value)
             elif stored != value:
                 raise SweepError(f"study {study_name!r} in {_redact(storage)} was started with a different {key} "
-                                 f"({stored[:200]}); use another --study-name")  # fmt: skip
+                                 f"({stored[:200]}); use another --study-name")
         trials_dir = run / study_name
         trials_dir.mkdir(exist_ok=True)
         worker = f"{socket.gethostname()}:{os.getpid()}"
@@ -431,7 +431,7 @@ def sweep(
         if before < n_trials:  # a trial that diverges or raises fails alone; the sweep goes on
             study.optimize(objective, n_trials=n_trials - before,
                            callbacks=[MaxTrialsCallback(n_trials, states=counted)],
-                           catch=(ValueError, RuntimeError, FloatingPointError))  # fmt: skip
+                           catch=(ValueError, RuntimeError, FloatingPointError))
         optuna.storages.fail_stale_trials(study)  # a killed worker's trial, if its heartbeat went stale meanwhile
         config = write_results(study, algo, base, space, trials_dir)
         states = {}
@@ -439,7 +439,7 @@ def sweep(
             states[t.state.name] = states.get(t.state.name, 0) + 1
         summary: dict[str, Any] = {"study": study_name, "storage": _redact(storage), "worker": worker,
                                    "states": states, "best_config": str(config) if config else None,
-                                   "run_dir": str(trials_dir)}  # fmt: skip
+                                   "run_dir": str(trials_dir)}
         if config is not None:
             summary.update(best_trial=study.best_trial.number, best_value=study.best_value)
     finally:

@@ -16,7 +16,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--n-envs", type=int, help="override n_envs")
     p.add_argument("--run-dir", help="run folder (default runs/<algo>_seed<seed>, runs/<algo>_seeds with --seeds, "
-                   "runs/sweep_<algo> with --sweep)")  # fmt: skip
+                   "runs/sweep_<algo> with --sweep)")
     p.add_argument("--resume", help="continue the run in this folder from its last checkpoint")
     p.add_argument("--force", action="store_true", help="replace an existing run folder")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -27,13 +27,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--sweep", action="store_true", help="run trials of an Optuna study instead of one training run")
     g.add_argument("--n-trials", type=int, default=20, help="stop when the study holds this many finished trials")
     g.add_argument("--storage", help="SQLAlchemy URL of the study database, shared by every worker (default: "
-                   "sqlite:///<run-dir>/study.db); e.g. postgresql://user:password@host:5432/optuna")  # fmt: skip
+                   "sqlite:///<run-dir>/study.db); e.g. postgresql://user:password@host:5432/optuna")
     g.add_argument("--study-name", help="default <algo>-sweep")
     g.add_argument("--sampler", default="tpe", help="tpe (default) or random")
     g.add_argument("--pruner", default="median", help="median (default) or none")
     g.add_argument("--search", help="search-space YAML (default configs/search_<algo>.yml)")
     g.add_argument("--heartbeat", type=int, default=60, help="seconds between a worker's heartbeats; a trial "
-                   "silent for twice this is marked failed and retried (default 60)")  # fmt: skip
+                   "silent for twice this is marked failed and retried (default 60)")
 
 
 def _error(message: str) -> int:
@@ -68,17 +68,17 @@ def _run_sweep(args: argparse.Namespace) -> int:
 
     try:
         s = sweep(args.algo, args.n_trials, args.storage, args.study_name, args.sampler, args.pruner, args.seed,
-                  args.run_dir, args.config, args.search, args.heartbeat, args.n_envs, args.timesteps)  # fmt: skip
+                  args.run_dir, args.config, args.search, args.heartbeat, args.n_envs, args.timesteps)
     except (SweepError, ConfigError, FileExistsError) as exc:
         return _error(str(exc))
     except KeyboardInterrupt:
         print("train: sweep interrupted; the study keeps its finished trials (the one under way is marked failed)",
-              file=sys.stderr)  # fmt: skip
+              file=sys.stderr)
         return 130
     states = ", ".join(f"{n} {k.lower()}" for k, n in sorted(s["states"].items()))
     if s["best_config"]:
         print(f"study {s['study']}: {states}; best trial {s['best_trial']} (validation return "
-              f"{s['best_value']:.1f}) → {s['best_config']}")  # fmt: skip
+              f"{s['best_value']:.1f}) → {s['best_config']}")
     else:
         print(f"study {s['study']}: {states}; no trial completed yet, so no best config")
     return 0
@@ -89,11 +89,11 @@ def _run_seeds(args: argparse.Namespace) -> int:
 
     try:
         s = train_seeds(args.algo, args.seeds, args.workers, args.config, args.timesteps, args.n_envs, args.run_dir,
-                        args.force)  # fmt: skip
+                        args.force)
     except (ConfigError, FileExistsError, ValueError) as exc:
         return _error(str(exc))
     print(f"{len(s['results'])} of {len(args.seeds)} seeds trained → {s['set_dir']} (evaluate.py --policies "
-          f"{s['set_dir']} reports their spread)")  # fmt: skip
+          f"{s['set_dir']} reports their spread)")
     return 1 if s["errors"] else 0
 
 
@@ -107,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
         return _run_seeds(args)
     try:
         s = train(args.algo, args.config, args.timesteps, args.seed, args.n_envs, args.run_dir, args.resume,
-                  args.force, progress_bar=not args.no_progress)  # fmt: skip
+                  args.force, progress_bar=not args.no_progress)
     except (ConfigError, FileExistsError, FileNotFoundError, ValueError) as exc:
         return _error(str(exc))
     except OSError as exc:  # an unwritable run folder, a full disk

@@ -31,7 +31,7 @@ from .config_files import config_file
 ENV_ID = "MRQuarterCar-v0"
 ALGOS = ("ppo", "sac")
 PROJECT_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "env_config", "eval_freq", "eval_episodes",
-                "checkpoint_freq", "action_low"}  # fmt: skip
+                "checkpoint_freq", "action_low"}
 # Validation roads: training-sampler roads drawn with this seed. The evaluation suite uses independent
 # per-seed ISO 8608 profiles (a different generator), and tuning uses seed 7: the sets are disjoint.
 VALIDATION_SEED = 424242
@@ -74,7 +74,7 @@ def load_hyperparameters(algo: str, path: str | Path | None = None) -> dict[str,
 def check_hyperparameters(algo: str, hp: Mapping[str, Any], source: str) -> None:
     """Raise :class:`ConfigError` naming ``source`` and the key for anything ``train`` would reject."""
     allowed = set(inspect.signature(_algo_class(algo).__init__).parameters) - {
-        "self", "env", "verbose", "seed", "device", "tensorboard_log", "_init_setup_model"}  # fmt: skip
+        "self", "env", "verbose", "seed", "device", "tensorboard_log", "_init_setup_model"}
     for key in hp:
         if key not in allowed | PROJECT_KEYS:
             raise ConfigError(
@@ -113,14 +113,14 @@ VALUE_KINDS = {
     "gamma": "unit", "gae_lambda": "unit", "tau": "unit", "learning_rate": "rate", "clip_range": "rate",
     "ent_coef": "ent_coef", "vf_coef": "non_negative", "max_grad_norm": "rate", "action_low": "number",
     "policy": "policy", "normalize_advantage": "bool", "use_sde": "bool",
-}  # fmt: skip
+}
 KIND_TEXT = {
     "count": "a positive integer", "count_or_zero": "a non-negative integer",
     "gradient_steps": "a positive integer or -1", "unit": "a number in (0, 1]",
     "rate": "a positive number or a schedule 'lin_<positive number>'", "non_negative": "a non-negative number",
     "ent_coef": "a non-negative number, 'auto' or 'auto_<initial value>'", "number": "a finite number",
     "policy": "'MlpPolicy'", "bool": "true or false",
-}  # fmt: skip
+}
 
 
 def _value_ok(kind: str, value: Any) -> bool:
@@ -173,7 +173,7 @@ def _package_versions() -> dict[str, str]:
 
     return {"python": platform.python_version(), "numpy": np.__version__, "torch": torch.__version__,
             "gymnasium": gymnasium.__version__, "stable_baselines3": stable_baselines3.__version__,
-            "mr_suspension_env": mr_suspension_env.__version__}  # fmt: skip
+            "mr_suspension_env": mr_suspension_env.__version__}
 
 
 def _make_vec(n: int, env_config: Mapping[str, Any], fixed_seed: int | None = None, action_low: float | None = None):
@@ -367,13 +367,13 @@ def train(
         else:
             try:
                 model = cls(hp.get("policy", "MlpPolicy"), train_env, seed=seed, device="cpu", verbose=verbose,
-                            tensorboard_log=str(run / "tensorboard"), **kwargs)  # fmt: skip
+                            tensorboard_log=str(run / "tensorboard"), **kwargs)
             except (AssertionError, TypeError, ValueError) as exc:  # SB3 checks some values only here
                 raise ConfigError(f"{algo} rejected the hyperparameters: {exc}") from None
             source = None if hyperparameters is not None else str(config_path or default_config_path(algo))
             resolved = {"algo": algo, "seed": seed, "hyperparameters": hp, "config_file": source,
                         "packages": _package_versions(),
-                        "validation": {"seed": VALIDATION_SEED, "episodes": eval_episodes}}  # fmt: skip
+                        "validation": {"seed": VALIDATION_SEED, "episodes": eval_episodes}}
             (run / "config.yml").write_text(yaml.safe_dump({ENV_ID: hp}, sort_keys=False))
             (run / "run_info.json").write_text(json.dumps(resolved, indent=2))
 
@@ -389,7 +389,7 @@ def train(
             hook = AfterEval()
         eval_cb = EvalCallback(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(1, eval_freq // n),
                                best_model_save_path=str(run), log_path=str(run / "evaluations"), deterministic=True,
-                               callback_after_eval=hook, verbose=0)  # fmt: skip
+                               callback_after_eval=hook, verbose=0)
         if resume is not None:
             _restore_validation_history(eval_cb, run)
         remaining = n_steps_total - model.num_timesteps
@@ -399,7 +399,7 @@ def train(
         try:
             if remaining > 0:
                 model.learn(remaining, callback=CallbackList([checkpoint_cb, eval_cb]), progress_bar=progress_bar,
-                            reset_num_timesteps=resume is None, tb_log_name=algo)  # fmt: skip
+                            reset_num_timesteps=resume is None, tb_log_name=algo)
         except KeyboardInterrupt:
             interrupted = True
         save_checkpoint(model, run)
@@ -422,7 +422,7 @@ def train(
         if resume is not None:  # wall time over all sessions of the run
             elapsed += float(summary.get("wall_seconds") or 0.0)
         summary.update({"num_timesteps": int(model.num_timesteps), "wall_seconds": elapsed, "interrupted": interrupted,
-                        "stopped_early": stopped_early, "best_validation_return": best})  # fmt: skip
+                        "stopped_early": stopped_early, "best_validation_return": best})
         (run / "run_info.json").write_text(json.dumps(summary, indent=2))
     except BaseException:
         if resume is None and not started:

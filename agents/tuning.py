@@ -81,7 +81,7 @@ def tune_controller(name: str, episodes: int, seed: int) -> dict[str, Any]:
                 if score(trial) > score(best):
                     best = trial
     return {"params": {k: float(v) for k, v in best.items()}, "objective": score(best),
-            "objective_0V": reference_objective("mr-0V", episodes, seed)}  # fmt: skip
+            "objective_0V": reference_objective("mr-0V", episodes, seed)}
 
 
 def reference_objective(name: str, episodes: int, seed: int) -> float:
@@ -114,7 +114,7 @@ def write_baselines(results: Mapping[str, Mapping[str, Any]], path: Path, episod
     references = {name: reference_objective(name, episodes, seed) for name in ("passive", "mr-0V", "mr-2V")}
     body = {"tuning": {"episodes": episodes, "seed": seed, "objective": "mean episode return, default reward",
                        "date": datetime.date.today().isoformat(), "reference_objectives": references},
-            "controllers": {k: dict(v) for k, v in results.items()}}  # fmt: skip
+            "controllers": {k: dict(v) for k, v in results.items()}}
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + ".tmp")
     tmp.write_text(header + yaml.safe_dump(body, sort_keys=False, width=100))

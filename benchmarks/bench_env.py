@@ -27,7 +27,7 @@ def _paired(ours, theirs, repeats: int) -> tuple[float, float, float]:
     """Medians over repeats of (ours, theirs, ours/theirs), each repeat measuring both back to back."""
     runs = [(o, c) for o, c in ((ours(), theirs()) for _ in range(repeats))]
     return (statistics.median(o for o, _ in runs), statistics.median(c for _, c in runs),
-            statistics.median(o / c for o, c in runs))  # fmt: skip
+            statistics.median(o / c for o, c in runs))
 
 
 def main() -> None:
@@ -41,7 +41,7 @@ def main() -> None:
     cart = gym.make("CartPole-v1")
     benchmark_step(ours, target_duration=1, seed=0)  # warm-up: JIT caches, road bank
     o, c, r = _paired(lambda: benchmark_step(ours, target_duration=args.seconds, seed=0),
-                      lambda: benchmark_step(cart, target_duration=args.seconds, seed=0), args.repeats)  # fmt: skip
+                      lambda: benchmark_step(cart, target_duration=args.seconds, seed=0), args.repeats)
     print(f"1. single env:  MRQuarterCar-v0 {o:,.0f} steps/s, CartPole-v1 {c:,.0f} steps/s, ratio {r:.2f}")
 
     n = args.num_envs
@@ -50,7 +50,7 @@ def main() -> None:
     benchmark_vector_step(vo, target_duration=1, seed=0)
     sec = args.seconds
     o, c, r = _paired(lambda: benchmark_vector_step(vo, target_duration=sec, seed=0),
-                      lambda: benchmark_vector_step(vc, target_duration=sec, seed=0), args.repeats)  # fmt: skip
+                      lambda: benchmark_vector_step(vc, target_duration=sec, seed=0), args.repeats)
     print(f"2. vector env ({n}): MRQuarterCar-v0 {o:,.0f} steps/s, CartPole-v1 {c:,.0f} steps/s, ratio {r:.2f}")
 
 

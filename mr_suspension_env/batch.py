@@ -192,7 +192,7 @@ class CarBatch:
         fresh = np.empty((idx.size, kernel.N_OUT))
         self.record[idx, 0] = kernel.observe(self.states[idx], self.road_buf[idx, 0], self.params, fresh)
         _observe_into(self.record, self.road_buf, self.offsets, idx, self._record_cols, self._road_obs, self.preview,
-                      2 * self.m, self.obs)  # fmt: skip
+                      2 * self.m, self.obs)
         self.terms[idx] = 0.0
         self.reward[idx] = 0.0
 
@@ -215,7 +215,7 @@ class CarBatch:
                 self._refill(int(i))
         self._volts[:, 0] = volts if self.active else 0.0  # the passive car ignores the command
         kernel.step_unchecked(self.states, self._volts, self.road_buf, self.offsets, self.h, self.m, self.params,
-                              self.record, self._bad)  # fmt: skip
+                              self.record, self._bad)
         if self.wk:
             a = self.record[:, 0, _K["a_body"]]
             out, self.wk_zi = signal.sosfilt(self.sos, a[:, None], axis=1, zi=self.wk_zi)
@@ -223,7 +223,7 @@ class CarBatch:
         n_bad = _finish_step(self.record, self.road_buf, self.offsets, self.steps, self._bad, 2 * self.m,
                              self._record_cols, self._road_obs, self.preview, self.buf_len, self.weights,
                              self.scales, self.a_weighted, self.wk, self.obs, self.terms, self.reward,
-                             self._refill_due)  # fmt: skip
+                             self._refill_due)
         return np.nonzero(self._bad >= 0)[0] if n_bad else _NO_CARS
 
     def divergence_message(self, i: int) -> str:
@@ -273,7 +273,7 @@ def _observe_into(record, road_buf, offsets, idx, record_cols, road_obs, preview
 
 @njit(cache=True, error_model="numpy")
 def _finish_step(record, road_buf, offsets, steps, bad, two_m, record_cols, road_obs, preview, buf_len, weights,
-                 scales, a_weighted, use_weighted, obs, terms, reward, refill_due):  # fmt: skip
+                 scales, a_weighted, use_weighted, obs, terms, reward, refill_due):
     """After a kernel step: move each car's road window on, write observations, reward terms and rewards,
     and flag the cars whose next step (with its preview) would run past the road buffer. Returns the
     number of non-finite cars."""

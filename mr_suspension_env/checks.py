@@ -13,7 +13,7 @@ def is_number(value: Any) -> bool:
 
 
 def finite_number(value: Any, name: str, *, positive: bool = False, non_negative: bool = False,
-                  integer: bool = False, at_most: float | None = None) -> float:  # fmt: skip
+                  integer: bool = False, at_most: float | None = None) -> float:
     """``value`` as a float, or ``ValueError`` naming ``name``, the condition and the value."""
     ok = is_number(value) and (not integer or float(value).is_integer())
     ok = ok and (not positive or value > 0) and (not non_negative or value >= 0)
@@ -27,7 +27,7 @@ def finite_number(value: Any, name: str, *, positive: bool = False, non_negative
 
 
 def check_fields(obj: object, positive: tuple[str, ...] = (), non_negative: tuple[str, ...] = (),
-                 finite: tuple[str, ...] | None = None) -> None:  # fmt: skip
+                 finite: tuple[str, ...] | None = None) -> None:
     """The named fields of a dataclass checked (``finite``: those that need only be finite numbers;
     default every field not named positive or non-negative). Errors say ``Class.field``."""
     if finite is None:

@@ -75,9 +75,9 @@ def road_from_args(args: argparse.Namespace, duration: float) -> Road:
         return make_road(kind, height=args.height, length=args.length, speed=args.speed, start=args.time)
     if kind == "sweep":
         return make_road(kind, amplitude=args.amplitude, f0=args.f_start, f1=args.f_end, duration=duration,
-                         method=args.sweep)  # fmt: skip
+                         method=args.sweep)
     return make_road(kind, road_class=args.road_class, speed=args.speed, duration=duration, seed=args.seed,
-                     gd_n0=args.gd_n0, waviness=args.waviness)  # fmt: skip
+                     gd_n0=args.gd_n0, waviness=args.waviness)
 
 
 def _samples(duration: float, dt: float, what: str = "--duration") -> int:
@@ -169,7 +169,7 @@ def cmd_response(args: argparse.Namespace) -> int:
         rows = np.column_stack([resp.frequency, resp.body_acceleration, resp.sws, resp.dtl])
         with open_output(args.csv) as fh:
             np.savetxt(fh, rows, delimiter=",", header="frequency,body_acceleration_gain,sws_gain,dtl_gain",
-                       comments="", fmt="%.8g")  # fmt: skip
+                       comments="", fmt="%.8g")
     _report(outputs)
     return 0
 
@@ -215,7 +215,7 @@ def cmd_loops(args: argparse.Namespace) -> int:
         s = loop.last
         with open_output(args.csv) as fh:
             np.savetxt(fh, np.column_stack([loop.t[s], loop.x[s], loop.v[s], loop.force[s]]), delimiter=",",
-                       header="t,x,v,force", comments="", fmt="%.9g")  # fmt: skip
+                       header="t,x,v,force", comments="", fmt="%.9g")
     summary = f"energy per cycle {loop.energy_per_cycle():.4g} J, peak force {loop.peak_force():.4g} N"
     print(summary, file=sys.stderr if STDOUT in outputs else sys.stdout)
     _report(outputs)
@@ -267,7 +267,7 @@ def cmd_fit(args: argparse.Namespace) -> int:
         print(json.dumps(cf.params, indent=1))
         if args.out:
             record = {"model": "modified_bouc_wen", "current_dependent": True, "params": cf.params,
-                      "nrmse": cf.nrmse, "seed": args.seed}  # fmt: skip
+                      "nrmse": cf.nrmse, "seed": args.seed}
             Path(args.out).write_text(json.dumps(record, indent=1))
             print(f"wrote {args.out}")
         return 0
@@ -277,7 +277,7 @@ def cmd_fit(args: argparse.Namespace) -> int:
     print(json.dumps(result.params, indent=1))
     if args.out:
         Path(args.out).write_text(json.dumps({"model": args.model, "params": result.params, "records": result.records,
-                                              "nrmse": result.nrmse, "seed": args.seed}, indent=1))  # fmt: skip
+                                              "nrmse": result.nrmse, "seed": args.seed}, indent=1))
     if args.plot:
         identify.plot_fit(result.model, records, args.plot, f"{args.model} fitted (NRMSE {np.mean(result.nrmse):.3f})")
     for p in outputs:
@@ -416,7 +416,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force-unit", default="N", help="CSV force unit: N or kN (default N)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--current-dependent", action="store_true",
-                   help="modified_bouc_wen only: α, c0, c1 affine in the coil current across the records")  # fmt: skip
+                   help="modified_bouc_wen only: α, c0, c1 affine in the coil current across the records")
     p.add_argument("--out", help="JSON file of the fitted parameters")
     p.add_argument("--plot", help="PNG overlay of measured and predicted loops")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")

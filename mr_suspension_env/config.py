@@ -122,7 +122,7 @@ def _range(cfg: Mapping[str, Any], path: str, *, positive: bool) -> None:
     for v in value:
         if not (isinstance(v, (int, float)) and math.isfinite(v) and (v > 0 if positive else v >= 0)):
             raise ValueError(f"config {path!r} must hold finite {'positive' if positive else 'non-negative'} "
-                             f"numbers, got {value!r}")  # fmt: skip
+                             f"numbers, got {value!r}")
     if hi < lo:
         raise ValueError(f"config {path!r} must be [low, high] with low <= high, got {value!r}")
 
@@ -160,7 +160,7 @@ def validate_config(cfg: Mapping[str, Any]) -> None:
     if noise is not None and not (
         isinstance(noise, (list, tuple)) and len(noise) == 6
         and all(isinstance(x, (int, float)) and math.isfinite(x) and x >= 0 for x in noise)
-    ):  # fmt: skip
+    ):
         raise ValueError(f"config 'observation.noise_std' must be null or 6 non-negative numbers, got {noise!r}")
     if not isinstance(cfg["terminate_on_bump_stop"], bool):
         raise ValueError(
@@ -191,4 +191,4 @@ def validate_config(cfg: Mapping[str, Any]) -> None:
     damper = car.mr
     if cfg["damper"] == "mr" and not damper.v_min <= cfg["initial_voltage"] <= damper.v_max:
         raise ValueError(f"config 'initial_voltage' ({cfg['initial_voltage']!r}) must be within the damper's "
-                         f"[{damper.v_min}, {damper.v_max}] V")  # fmt: skip
+                         f"[{damper.v_min}, {damper.v_max}] V")

@@ -196,7 +196,7 @@ class MRQuarterCarEnv(gym.Env):
         if self._renderer is None:
             self._renderer = CarRenderer(self._batch.car, self.render_mode)
         return self._renderer.draw(self._batch.record[0, 0], self._batch.road_buf[0, self._batch.offsets[0]],
-                                   float(self._volts[0]), float(self._batch.steps[0] * self._batch.dt))  # fmt: skip
+                                   float(self._volts[0]), float(self._batch.steps[0] * self._batch.dt))
 
     def close(self) -> None:
         if self._renderer is not None:

@@ -174,7 +174,7 @@ def model_force(model, rec: Record) -> np.ndarray:
 
 def nrmse(model, records: list[Record]) -> list[float]:
     return [float(np.sqrt(np.mean((model_force(model, r) - r.force) ** 2)) / np.sqrt(np.mean(r.force**2)))
-            for r in records]  # fmt: skip
+            for r in records]
 
 
 # --- fitting -------------------------------------------------------------------------------------------
@@ -264,7 +264,7 @@ class _Parameters:
             jitter = np.where(self.signed, 0.1, 1.0) * rng.normal(size=self.theta0.size)
             start = self.theta0 if s == 0 else np.clip(self.theta0 + jitter, self.lower + 1e-9, self.upper - 1e-9)
             sol = least_squares(residual, start, bounds=(self.lower, self.upper), method="trf", x_scale="jac",
-                                max_nfev=max_nfev)  # fmt: skip
+                                max_nfev=max_nfev)
             if best is None or sol.cost < best.cost:
                 best = sol
         return best
@@ -357,7 +357,7 @@ class CurrentFit:
         p = self.params
         return make_damper("modified_bouc_wen", c0=p["c0a"] + p["c0b"] * current, c1=p["c1a"] + p["c1b"] * current,
                            alpha=p["alpha_a"] + p["alpha_b"] * current, k0=p["k0"], k1=p["k1"], beta=p["beta"],
-                           gamma=p["gamma"], f0=p["f0"], A=FIXED["A"], n=FIXED["n"])  # fmt: skip
+                           gamma=p["gamma"], f0=p["f0"], A=FIXED["A"], n=FIXED["n"])
 
 
 def fit_current_dependent(records: list[Record], seed: int = 0, starts: int = 2, max_nfev: int = 300) -> CurrentFit:

@@ -59,7 +59,7 @@ N_STATE = 7
 OUTPUT_NAMES = (
     "x_body", "v_body", "a_body", "x_wheel", "v_wheel", "a_wheel", "sws", "damper_velocity",
     "dtl", "damper_force", "y", "z", "voltage_filtered",
-)  # fmt: skip
+)
 N_OUT = len(OUTPUT_NAMES)
 OUTPUT_INDEX = {name: i for i, name in enumerate(OUTPUT_NAMES)}  # column of each output
 
@@ -215,7 +215,7 @@ def _rates(xb, vb, xw, vw, y, z, coef, xr, p):
     if p[P_KIND] == KIND_MR:
         c0, c1, alpha, inv = coef
         return _rates_mr(xb, vb, xw, vw, y, z, c0, c1, alpha, inv, xr, p[P_K0], p[P_K1], p[P_KS], p[P_KT],
-                         p[P_INV_MB], p[P_INV_MW])  # fmt: skip
+                         p[P_INV_MB], p[P_INV_MW])
     sws = xb - xw
     fd = p[P_C] * (vb - vw)
     ab = (-p[P_KS] * sws - fd) * p[P_INV_MB]
@@ -493,7 +493,7 @@ def _advance1(states, rates, fds, volts, road, offsets, i, c, kk, b, h, e_half, 
         states[i, 0], states[i, 1], states[i, 2], states[i, 3], states[i, 4], states[i, 5], states[i, 6],
         rates[c, 0], rates[c, 1], rates[c, 2], rates[c, 3], volts[i, kk], road[i, base + 1], road[i, base + 2],
         h, e_half, mr, p,
-    )  # fmt: skip
+    )
     states[i, 0], states[i, 1], states[i, 2], states[i, 3] = xb, vb, xw, vw
     states[i, 4], states[i, 5], states[i, 6] = y, z, u
     rates[c, 0], rates[c, 1], rates[c, 2], rates[c, 3] = ab, aw, yd, r
@@ -505,10 +505,10 @@ def _finish_interval(states, rates, fds, start, road, offsets, out, bad, i, c, k
     """End of a control interval for car i: flag it if non-finite (restoring its last finite state),
     else write its output record."""
     xb, vb, xw, vw, y, z, u = (states[i, 0], states[i, 1], states[i, 2], states[i, 3], states[i, 4],
-                               states[i, 5], states[i, 6])  # fmt: skip
+                               states[i, 5], states[i, 6])
     ab, aw = rates[c, 0], rates[c, 1]
     if not (math.isfinite(xb) and math.isfinite(vb) and math.isfinite(xw) and math.isfinite(vw)
-            and math.isfinite(y) and math.isfinite(z) and math.isfinite(ab) and math.isfinite(aw)):  # fmt: skip
+            and math.isfinite(y) and math.isfinite(z) and math.isfinite(ab) and math.isfinite(aw)):
         bad[i] = kk
         states[i] = start[c]  # report the last finite state
         return
@@ -532,7 +532,7 @@ def _rollout_block(i0, i1, states, volts, road, offsets, h, m, p, out, bad):
         i = i0 + c
         bad[i] = -1
         ab, aw, yd, r, _ = _rates(states[i, 0], states[i, 1], states[i, 2], states[i, 3], states[i, 4],
-                                  states[i, 5], _coefficients(states[i, 6], p), road[i, offsets[i]], p)  # fmt: skip
+                                  states[i, 5], _coefficients(states[i, 6], p), road[i, offsets[i]], p)
         rates[c, 0], rates[c, 1], rates[c, 2], rates[c, 3] = ab, aw, yd, r
     for kk in range(volts.shape[1]):
         for c in range(nb):
@@ -561,7 +561,7 @@ def _rollout_block(i0, i1, states, volts, road, offsets, h, m, p, out, bad):
 # Rows of a block's scratch array W (one column per car). All of a block's data sit behind one
 # pointer, so the compiler can prove the loops over cars free of aliasing and emit SIMD code.
 (_XB, _VB, _XW, _VW, _Y, _Z, _U, _AB, _AW, _YD, _R, _FD, _XRM, _XR1, _V, _UM, _UE, _ZS, _DS, _RARE,
- _SVB, _SVW, _SAB, _SAW, _SYD, _SR, _KVB, _KVW, _KAB, _KAW, _KYD, _KR, _G0, _G1, _G2) = range(35)  # fmt: skip
+ _SVB, _SVW, _SAB, _SAW, _SYD, _SR, _KVB, _KVW, _KAB, _KAW, _KYD, _KR, _G0, _G1, _G2) = range(35)
 _ROWS = 35
 _SOA_CARS = 256  # columns of W: a compile-time constant, so the compiler sees fixed row offsets
 
@@ -581,7 +581,7 @@ def _soa_rates(xb, vb, xw, vw, y, z, u, xr, q):
     c0 = q[0] + q[1] * u
     c1 = q[2] + q[3] * u
     return _rates_mr(xb, vb, xw, vw, y, z, c0, c1, q[4] + q[5] * u, 1.0 / (c0 + c1), xr, q[6], q[7], q[8], q[9],
-                     q[10], q[11])  # fmt: skip
+                     q[10], q[11])
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -594,7 +594,7 @@ def _middle_stage(W, nb, h2, h_next, kpos, wpos, q):
         vbn = vb + h2 * W[_SAB, c]
         vwn = vw + h2 * W[_SAW, c]
         ab, aw, yd, r, _ = _soa_rates(W[_XB, c] + h2 * W[_SVB, c], vbn, W[_XW, c] + h2 * W[_SVW, c], vwn,
-                                      W[_Y, c] + h2 * W[_SYD, c], W[_ZS, c], W[_UM, c], W[_XRM, c], q)  # fmt: skip
+                                      W[_Y, c] + h2 * W[_SYD, c], W[_ZS, c], W[_UM, c], W[_XRM, c], q)
         W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c], W[_SR, c] = vbn, vwn, ab, aw, yd, r
         W[_KVB, c] = W[_KVB, c] + 2.0 * vbn
         W[_KVW, c] = W[_KVW, c] + 2.0 * vwn
@@ -655,7 +655,7 @@ def _rollout_soa_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, 
     h2 = 0.5 * h
     h6 = h / 6.0
     q = (p[P_C0A], p[P_C0B], p[P_C1A], p[P_C1B], p[P_ALA], p[P_ALB], p[P_K0], p[P_K1], p[P_KS], p[P_KT],
-         p[P_INV_MB], p[P_INV_MW])  # parameters hoisted out of the loops  # fmt: skip
+         p[P_INV_MB], p[P_INV_MW])  # parameters hoisted out of the loops
     kpos, wpos = p[P_KPOS], p[P_WPOS]
     for c in range(nb):
         i = i0 + c
@@ -682,7 +682,7 @@ def _rollout_soa_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, 
                 W[_UM, c] = um
                 W[_UE, c] = v + (um - v) * e_half
                 W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c] = (W[_VB, c], W[_VW, c], W[_AB, c],
-                                                                              W[_AW, c], W[_YD, c])  # fmt: skip
+                                                                              W[_AW, c], W[_YD, c])
                 W[_KVB, c], W[_KVW, c], W[_KAB, c] = W[_VB, c], W[_VW, c], W[_AB, c]
                 W[_KAW, c], W[_KYD, c], W[_KR, c] = W[_AW, c], W[_YD, c], W[_R, c]
                 ds = h2 * W[_R, c]
@@ -738,7 +738,7 @@ def _rollout_soa_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, 
             for k in range(N_STATE):
                 states[i, k] = W[k, c]
             _record(out[i, kk], W[_XB, c], W[_VB, c], W[_AB, c], W[_XW, c], W[_VW, c], W[_AW, c], W[_FD, c],
-                    W[_Y, c], W[_Z, c], W[_U, c], road[i, offsets[i] + 2 * (kk + 1) * m], p)  # fmt: skip
+                    W[_Y, c], W[_Z, c], W[_U, c], road[i, offsets[i] + 2 * (kk + 1) * m], p)
 
 
 @njit(cache=True, error_model="numpy")
@@ -749,7 +749,7 @@ def _rollout_car(i, states, volts, road, offsets, h, m, p, out):
     e_half = math.exp(-p[P_SIGMA] * 0.5 * h)
     mr = p[P_KIND] == KIND_MR
     xb, vb, xw, vw, y, z, u = (states[i, 0], states[i, 1], states[i, 2], states[i, 3], states[i, 4],
-                               states[i, 5], states[i, 6])  # fmt: skip
+                               states[i, 5], states[i, 6])
     ab, aw, yd, r, fd = _rates(xb, vb, xw, vw, y, z, _coefficients(u, p), road[i, offsets[i]], p)
     for kk in range(volts.shape[1]):
         for j in range(m):
@@ -757,9 +757,9 @@ def _rollout_car(i, states, volts, road, offsets, h, m, p, out):
             xb, vb, xw, vw, y, z, u, ab, aw, yd, r, fd = _substep(
                 xb, vb, xw, vw, y, z, u, ab, aw, yd, r, volts[i, kk], road[i, base + 1], road[i, base + 2], h, e_half,
                 mr, p,
-            )  # fmt: skip
+            )
         if not (math.isfinite(xb) and math.isfinite(vb) and math.isfinite(xw) and math.isfinite(vw)
-                and math.isfinite(y) and math.isfinite(z) and math.isfinite(ab) and math.isfinite(aw)):  # fmt: skip
+                and math.isfinite(y) and math.isfinite(z) and math.isfinite(ab) and math.isfinite(aw)):
             return kk
         states[i, 0], states[i, 1], states[i, 2], states[i, 3] = xb, vb, xw, vw
         states[i, 4], states[i, 5], states[i, 6] = y, z, u
@@ -838,7 +838,7 @@ def observe(states, road_now, p, out):
     """Output record (:data:`OUTPUT_NAMES`) of each car's current state, into ``out`` (N, 13)."""
     for i in range(states.shape[0]):
         xb, vb, xw, vw, y, z, u = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
-                                   states[i, 4], states[i, 5], states[i, 6])  # fmt: skip
+                                   states[i, 4], states[i, 5], states[i, 6])
         ab, aw, _, _, fd = _rates(xb, vb, xw, vw, y, z, _coefficients(u, p), road_now[i], p)
         _record(out[i], xb, vb, ab, xw, vw, aw, fd, y, z, u, road_now[i], p)
     return out

@@ -202,4 +202,4 @@ def result_metrics(result, static_load: float, rattle_limit: float = DEFAULT_RAT
     """:func:`episode_metrics` of a :class:`~mr_suspension_env.simulate.SimulationResult`."""
     fs = 1.0 / float(result.t[1] - result.t[0])
     return episode_metrics(result.a_body, result.sws, result.dtl, result.voltage_command, result.damper_force,
-                           result.damper_velocity, fs, static_load, rattle_limit)  # fmt: skip
+                           result.damper_velocity, fs, static_load, rattle_limit)

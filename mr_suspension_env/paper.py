@@ -75,13 +75,13 @@ def write_table(rows: list[dict[str, object]], out_dir: Path) -> tuple[Path, Pat
         writer.writeheader()
         writer.writerows(rows)
     headers = ["road", "damper", "peak a_B (m/s²)", "RMS a_B (m/s²)", "peak SWS (mm)", "RMS SWS (mm)",
-               "peak DTL (N)", "RMS DTL (N)", "SWS settling (s)", "SWS at 5 s (mm)"]  # fmt: skip
+               "peak DTL (N)", "RMS DTL (N)", "SWS settling (s)", "SWS at 5 s (mm)"]
     lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
     for r in rows:
         settle = f"{r['sws_settling_time_s']:.2f}" if r["road"] == "step" else "–"  # a sine never settles
         cells = [r["road"], r["damper"], f"{r['a_body_peak']:.3f}", f"{r['a_body_rms']:.3f}",
                  f"{1e3 * r['sws_peak']:.2f}", f"{1e3 * r['sws_rms']:.2f}", f"{r['dtl_peak']:.0f}",
-                 f"{r['dtl_rms']:.0f}", settle, f"{1e3 * r['sws_final']:.2f}"]  # fmt: skip
+                 f"{r['dtl_rms']:.0f}", settle, f"{1e3 * r['sws_final']:.2f}"]
         lines.append("| " + " | ".join(str(c) for c in cells) + " |")
     md_path.write_text("\n".join(lines) + "\n")
     return csv_path, md_path
@@ -115,7 +115,7 @@ def _force_velocity_figure(scenarios: list[Scenario], road: str, title: str, pat
     for sc in (s for s in scenarios if s.road == road):
         keep = sc.result.t >= 3.0  # the last two cycles: the start from rest has died out
         ax.plot(sc.result.damper_velocity[keep], sc.result.damper_force[keep], color=colors[sc.label],
-                lw=1.0, label=sc.label)  # fmt: skip
+                lw=1.0, label=sc.label)
     ax.set_xlabel("damper velocity ẋ_B − ẋ_W (m/s)")
     ax.set_ylabel("damping force f_d (N)")
     ax.set_title(title)
@@ -142,7 +142,7 @@ def reproduce(out_dir: str | Path, dt: float = 0.001) -> dict[str, Path]:
     }
     _time_figure(scenarios, "harmonic", "Harmonic road 0.1 m, 1 Hz (cf. paper Fig. 18)", files["fig18"])
     _force_velocity_figure(scenarios, "harmonic", "Damping force vs damper velocity, harmonic road (cf. Fig. 19)",
-                           files["fig19"])  # fmt: skip
+                           files["fig19"])
     _time_figure(scenarios, "step", "Step road 0.1 m at t = 0 (cf. paper Fig. 20)", files["fig20"])
     _force_velocity_figure(scenarios, "step", "Damping force vs damper velocity, step road", files["step_loops"])
     files["table_csv"], files["table_md"] = write_table(table_rows(scenarios), out)

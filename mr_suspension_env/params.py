@@ -41,10 +41,10 @@ def check_bounded_hysteresis(model: object) -> None:
         raise ValueError(f"{name}.{key} must be positive for a bounded hysteresis, got {values[key]!r}")
     if values["gamma"] < 0:
         raise ValueError(f"{name}.gamma must be >= 0 for a bounded hysteresis (A > 0, beta + gamma > 0, gamma >= 0), "
-                         f"got gamma={values['gamma']!r}")  # fmt: skip
+                         f"got gamma={values['gamma']!r}")
     if values["beta"] + values["gamma"] <= 0:
         raise ValueError(f"{name}.beta + gamma must be > 0 for a bounded hysteresis (A > 0, beta + gamma > 0, "
-                         f"gamma >= 0), got beta={values['beta']!r}, gamma={values['gamma']!r}")  # fmt: skip
+                         f"gamma >= 0), got beta={values['beta']!r}, gamma={values['gamma']!r}")
 
 
 @dataclass(frozen=True)

@@ -122,7 +122,7 @@ class QuarterCar:
             f"vehicle.spring_stiffness={v.spring_stiffness!r} on vehicle.body_mass={v.body_mass!r}":
                 math.sqrt(v.spring_stiffness / v.body_mass) + math.sqrt(v.spring_stiffness / v.wheel_mass),
             self._damping_description(): self._damping_rate(),
-        }  # fmt: skip
+        }
         if _rk4_stable(rates * DEFAULT_MAX_SUBSTEP):  # the car is ordinary: the substep is what is off
             raise ValueError(f"{knob} gives {h * 1e3:.4g} ms substeps, too long for RK4 on the car's stiffest mode "
                              f"({abs(worst):.4g} 1/s); they must be at most {ok * 1e3:.3g} ms")
@@ -183,7 +183,7 @@ class QuarterCar:
             d = self.rhs(s, volt, xr)
             fd = -v.body_mass * d[1] - v.spring_stiffness * (s[0] - s[2])
             row = (s[0], s[1], d[1], s[2], s[3], d[3], s[0] - s[2], s[1] - s[3],
-                   v.tire_stiffness * (xr - s[2]), fd, s[4], s[5], s[6])  # fmt: skip
+                   v.tire_stiffness * (xr - s[2]), fd, s[4], s[5], s[6])
             for name, value in zip(kernel.OUTPUT_NAMES, row, strict=True):
                 cols[name].append(value)
         return {name: np.asarray(values) for name, values in cols.items()}

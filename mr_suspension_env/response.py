@@ -73,7 +73,7 @@ def frequency_response(
 
 
 def plot_response(responses: dict[str, FrequencyResponse], path, vehicle: VehicleParams | None = None,
-                  passive_damping: float | None = None) -> None:  # fmt: skip
+                  passive_damping: float | None = None) -> None:
     """Gains against frequency, one line per labelled response, with the analytic passive line if asked."""
     from .plots import pyplot, save_figure
 
@@ -85,7 +85,7 @@ def plot_response(responses: dict[str, FrequencyResponse], path, vehicle: Vehicl
             ax.loglog(resp.frequency, getattr(resp, key), "o-", ms=3, lw=1, label=label)
     if vehicle is not None and passive_damping is not None:
         ff = np.geomspace(min(r.frequency.min() for r in responses.values()),
-                          max(r.frequency.max() for r in responses.values()), 300)  # fmt: skip
+                          max(r.frequency.max() for r in responses.values()), 300)
         analytic = passive_transfer(ff, vehicle, passive_damping)
         for ax, (key, _) in zip(axes, keys, strict=True):
             ax.loglog(ff, analytic[key], "k--", lw=1, label="passive, analytic")

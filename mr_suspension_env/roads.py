@@ -32,7 +32,7 @@ MAX_PROFILE_POINTS = 2**24  # samples of one generated ISO 8608 profile (840 km 
 
 
 def _finite(value: float, name: str, *, positive: bool = False, non_negative: bool = False,
-            at_most: float | None = None) -> float:  # fmt: skip
+            at_most: float | None = None) -> float:
     return finite_number(value, name, positive=positive, non_negative=non_negative, at_most=at_most)
 
 
@@ -69,7 +69,7 @@ def fill_samples(roads: Sequence[Road], rows: Sequence[int], dt: float, out: np.
         fill = _bank_rows if len(group) >= PARALLEL_MIN_ROADS else _bank_rows_serial
         fill(height, slope, BANK_SPACING, np.array([r.offset + 0.0 for _, r in group]),
              np.array([r.speed * dt for _, r in group]), np.array([math.sqrt(r.level) for _, r in group]),
-             np.array([row for row, _ in group], dtype=np.int64), out)  # fmt: skip
+             np.array([row for row, _ in group], dtype=np.int64), out)
     for row, part in rest:
         out[row] += part.samples(0.0, dt, n)
 
@@ -148,7 +148,7 @@ class ISO8608Road(Road):
         if points > MAX_PROFILE_POINTS:
             raise ValueError(f"an ISO 8608 profile of {self.profile_length:.4g} m at {self.spacing:g} m spacing needs "
                              f"{points:.3g} samples, above the limit of {MAX_PROFILE_POINTS}: shorten duration, "
-                             f"speed or length")  # fmt: skip
+                             f"speed or length")
         x, profile = self.profile()
         spline = CubicSpline(x, profile, bc_type="periodic")
         object.__setattr__(self, "_spline", spline)
@@ -239,11 +239,11 @@ def _hermite_into(height, slope, dx, d0, dd, out, derivative):
         u2 = u * u
         if derivative:
             out[k] = ((6 * u2 - 6 * u) * (height[j] - height[j1]) / dx + (3 * u2 - 4 * u + 1) * slope[j]
-                      + (3 * u2 - 2 * u) * slope[j1])  # fmt: skip
+                      + (3 * u2 - 2 * u) * slope[j1])
         else:
             u3 = u2 * u
             out[k] = ((2 * u3 - 3 * u2 + 1) * height[j] + (u3 - 2 * u2 + u) * dx * slope[j]
-                      + (-2 * u3 + 3 * u2) * height[j1] + (u3 - u2) * dx * slope[j1])  # fmt: skip
+                      + (-2 * u3 + 3 * u2) * height[j1] + (u3 - u2) * dx * slope[j1])
 
 
 @njit(cache=True, error_model="numpy")
@@ -293,7 +293,7 @@ def _hermite_checked(height, slope, dx, d0, dd, n, derivative):
         return _hermite(height, slope, dx, d0, dd, n, derivative)
     per = max(1, int(height.size * dx / dd))  # samples within one turn
     return np.concatenate([_hermite(height, slope, dx, d0 + k0 * dd, dd, min(per, n - k0), derivative)
-                           for k0 in range(0, n, per)])  # fmt: skip
+                           for k0 in range(0, n, per)])
 
 
 @dataclass(frozen=True)
@@ -484,7 +484,7 @@ class RoadSampler:
             w = np.asarray(self.class_weights, dtype=float)
             if w.shape != (len(self.classes),) or not np.all(np.isfinite(w)) or (w < 0).any() or w.sum() <= 0:
                 raise ValueError(f"RoadSampler.class_weights must be {len(self.classes)} non-negative weights, "
-                                 f"got {self.class_weights!r}")  # fmt: skip
+                                 f"got {self.class_weights!r}")
         for name in ("speed_range", "bump_height_range", "bump_length_range"):
             lo, hi = getattr(self, name)
             _finite(lo, f"RoadSampler.{name}[0]", positive=name != "bump_height_range")

@@ -27,7 +27,7 @@ class SB3VecEnv(VecEnv):
     semi-active law spends most of its time."""
 
     def __init__(self, venv: MRQuarterCarVectorEnv, reset_seed: int | None = None,
-                 action_low: float | None = None) -> None:  # fmt: skip
+                 action_low: float | None = None) -> None:
         from gymnasium import spaces
 
         self.venv = venv
@@ -42,7 +42,7 @@ class SB3VecEnv(VecEnv):
 
     @classmethod
     def make(cls, num_envs: int, config: dict[str, Any] | None = None, max_episode_steps: int | None = None,
-             reset_seed: int | None = None, action_low: float | None = None) -> SB3VecEnv:  # fmt: skip
+             reset_seed: int | None = None, action_low: float | None = None) -> SB3VecEnv:
         venv = MRQuarterCarVectorEnv(num_envs, config=config, max_episode_steps=max_episode_steps)
         return cls(venv, reset_seed, action_low)
 

@@ -18,7 +18,7 @@ from .roads import Road
 CSV_COLUMNS = (
     "t", "x_road", "x_body", "v_body", "a_body", "x_wheel", "v_wheel", "sws", "dtl",
     "damper_force", "damper_velocity", "voltage_command", "voltage_filtered",
-)  # fmt: skip
+)
 
 
 class SimulationDiverged(FloatingPointError):

@@ -112,7 +112,7 @@ class MRQuarterCarVectorEnv(VectorEnv):
             self._sampler.sample(self._rngs[i]) if self._road_specs[i] is None
             else road_from_spec(self._road_specs[i], duration)
             for i in idx
-        ]  # fmt: skip
+        ]
         self._batch.reset_cars(idx, roads, float(self.config["initial_voltage"]))
 
     # --- step ----------------------------------------------------------------------------------------
@@ -144,7 +144,7 @@ class MRQuarterCarVectorEnv(VectorEnv):
             for i in idx:
                 final_obs[i] = obs[i].copy()
                 final_info[i] = {k: (v[i] if k != "reward_terms" else {t: x[i] for t, x in v.items()})
-                                 for k, v in info.items() if not k.startswith("_")}  # fmt: skip
+                                 for k, v in info.items() if not k.startswith("_")}
             self._reset_cars(idx)
             obs[idx] = b.observations(self._noise_rng)[idx]
             info = self._step_info(volts)

@@ -40,7 +40,7 @@ def _substep_body(source: str) -> list[str]:
 
 def _lane(line: str, k: int) -> str:
     return re.sub(r"\b([A-Za-z_][A-Za-z_0-9]*)\b",
-                  lambda m: m.group(1) if m.group(1) in SHARED else f"{m.group(1)}_{k}", line)  # fmt: skip
+                  lambda m: m.group(1) if m.group(1) in SHARED else f"{m.group(1)}_{k}", line)
 
 
 def _long(line: str) -> str:
@@ -54,7 +54,7 @@ def generate(source: str) -> str:
     # Plain njit: numba's IR inlining rejects a function of this many arguments; LLVM inlines it anyway.
     out = [BEGIN, "\n", "@njit(cache=True, error_model=\"numpy\")\n",
            _long(f"def _substep4({args}, h, e_half, mr, p):"),
-           '    """Four cars\' ``_substep``, statement by statement (generated)."""\n']  # fmt: skip
+           '    """Four cars\' ``_substep``, statement by statement (generated)."""\n']
     ret = None
     for line in lines:
         if line.strip().startswith("return"):
@@ -73,7 +73,7 @@ def generate(source: str) -> str:
     out += ["\n\n", '@njit(cache=True, error_model="numpy", inline="always")\n',
             "def _advance4(states, rates, fds, volts, road, offsets, i, c, kk, b, h, e_half, mr, p):\n",
             '    """Advance cars i..i+3 (block slots c..c+3) one substep; b = 2·(substep index) (generated)."""\n',
-            "    res = _substep4(\n"] + [f"        {r},\n" for r in reads]  # fmt: skip
+            "    res = _substep4(\n"] + [f"        {r},\n" for r in reads]
     out += ["        h,\n", "        e_half,\n", "        mr,\n", "        p,\n", "    )\n"]
     for k in range(LANES):
         out.append(f"    r{k} = res[{k}]\n")

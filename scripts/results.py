@@ -127,7 +127,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "check":
         if new != text:
             print("results: README.md's tables differ from docs/; run `python scripts/results.py splice`",
-                  file=sys.stderr)  # fmt: skip
+                  file=sys.stderr)
             return 1
         return 0
     README.write_text(new)

@@ -102,7 +102,7 @@ def test_a_bad_action_is_refused(action):
 
 
 @pytest.mark.parametrize("actions", [np.ones((1, 3)), np.ones(4), [[True]] * 3, ["1"] * 3, [np.nan, 0, 0]],
-                         ids=["(1,N)", "N+1", "bool", "str", "nan"])  # fmt: skip
+                         ids=["(1,N)", "N+1", "bool", "str", "nan"])
 def test_bad_vector_actions_are_refused(actions):
     venv = MRQuarterCarVectorEnv(3)
     venv.reset(seed=0)
@@ -182,7 +182,7 @@ def test_special_files_and_standard_output_are_outputs(tmp_path, capsys):
 
 # --- the benchmark's suite YAML and the training configs ----------------------------------------------
 GOOD_SUITE = {"seeds": [1, 2], "duration": 2.0, "scenarios": {"iso": {"type": "iso8608", "road_class": "C",
-                                                                    "speed": 20.0}}}  # fmt: skip
+                                                                    "speed": 20.0}}}
 BAD_SUITES = [
     ({"scenarios": {"x": {"type": "warp"}}}, "warp"),
     ({"scenarios": {"x": {"type": "step", "hieght": 0.1}}}, "hieght"),
@@ -216,7 +216,7 @@ BAD_HYPERPARAMETERS = [
     ("eval_freq", 0), ("eval_episodes", -1), ("checkpoint_freq", 1.5), ("action_low", "low"), ("action_low", 1.0),
     ("learning_rate", "lin_x"), ("learning_rate", -1.0), ("n_steps", 0), ("gamma", 1.5), ("gamma", "0.99"),
     ("n_envs", 0), ("n_timesteps", float("inf")), ("normalize", "yes"), ("policy", "CnnPolicy"),
-]  # fmt: skip
+]
 
 
 @pytest.mark.parametrize(("key", "value"), BAD_HYPERPARAMETERS, ids=[f"{k}={v!r}" for k, v in BAD_HYPERPARAMETERS])
@@ -229,14 +229,14 @@ def test_a_bad_hyperparameter_is_named(key, value):
 
 
 @pytest.mark.parametrize("broken", ["checkpoint.zip", "checkpoint_vecnormalize.pkl", "run_info.json",
-                                    "evaluations/evaluations.npz"])  # fmt: skip
+                                    "evaluations/evaluations.npz"])
 def test_resume_from_a_corrupt_file_names_it(broken, tmp_path):
     from agents.training import ConfigError, load_hyperparameters, train
 
     run = tmp_path / "run"
     hp = {**load_hyperparameters("ppo"), "n_timesteps": 256, "n_envs": 2, "n_steps": 64, "batch_size": 64,
           "n_epochs": 1, "eval_freq": 128, "eval_episodes": 1, "checkpoint_freq": 128,
-          "env_config": {"episode_duration": 1.0}}  # fmt: skip
+          "env_config": {"episode_duration": 1.0}}
     train("ppo", hyperparameters=hp, run_dir=run, progress_bar=False)
     (run / broken).write_bytes(b"\x00 not what it should be")
     with pytest.raises(ConfigError, match=broken.split("/")[-1]):

@@ -16,7 +16,7 @@ def run_cli(*args):
 def test_simulate_writes_csv_and_plot(tmp_path):
     out, png = tmp_path / "s.csv", tmp_path / "s.png"
     res = run_cli("simulate", "--road", "step", "--height", "0.05", "--damper", "mr", "--voltage", "1.5",
-                  "--duration", "1", "--out", str(out), "--plot", str(png))  # fmt: skip
+                  "--duration", "1", "--out", str(out), "--plot", str(png))
     assert res.returncode == 0, res.stderr
     lines = out.read_text().splitlines()
     assert lines[0] == ",".join(CSV_COLUMNS) and len(lines) == 1002
@@ -51,7 +51,7 @@ def test_existing_output_is_not_overwritten_without_force(tmp_path, capsys):
 
 def test_the_physics_command_line_does_not_import_the_application_layer():
     code = ("import sys; from mr_suspension_env import cli; cli.build_parser(); "
-            "print([m for m in sys.modules if m == 'agents' or m.startswith('agents.')])")  # fmt: skip
+            "print([m for m in sys.modules if m == 'agents' or m.startswith('agents.')])")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     assert res.stdout.strip() == "[]"

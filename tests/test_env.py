@@ -119,7 +119,7 @@ def test_wk_weighted_reward_option():
 def test_reset_options_select_roads_and_bad_options_are_named():
     env = MRQuarterCarEnv()
     for spec in ("paper-step", {"type": "bump", "height": 0.05, "speed": 10.0}, HarmonicRoad(0.05, 2.0),
-                 {"type": "iso8608", "road_class": "C", "speed": 20.0, "seed": 3}):  # fmt: skip
+                 {"type": "iso8608", "road_class": "C", "speed": 20.0, "seed": 3}):
         env.reset(seed=0, options={"road": spec})
         assert np.isfinite(env.step(np.array([1.0], np.float32))[0]).all()
     with pytest.raises(ValueError, match="gravel"):
@@ -175,7 +175,7 @@ def test_bump_stop_termination_is_optional():
 
 def test_observation_options():
     env = MRQuarterCarEnv(config={"observation": {"full_state": True, "damper_force": True, "preview_steps": 3},
-                                  "road": {"type": "harmonic", "amplitude": 0.05, "frequency": 1.0}})  # fmt: skip
+                                  "road": {"type": "harmonic", "amplitude": 0.05, "frequency": 1.0}})
     assert env.observation_space.shape == (6 + 5 + 1 + 1 + 3,)
     names = env.observation_names
     obs, _ = env.reset(seed=0)

@@ -38,7 +38,7 @@ def test_single_env_follows_episode_duration():
 @pytest.mark.parametrize("rate", RATES)
 def test_vector_env_and_sb3_adapter_truncate_at_ten_seconds(rate):
     venv = gym.make_vec("MRQuarterCar-v0", num_envs=3, vectorization_mode="vector_entry_point",
-                        config={"control_frequency": rate})  # fmt: skip
+                        config={"control_frequency": rate})
     venv.reset(seed=0)
     n = round(10.0 * rate)
     for k in range(1, n + 1):
@@ -83,7 +83,7 @@ def test_training_episodes_last_ten_seconds(rate, tmp_path):
 
     hp = load_hyperparameters("ppo")
     hp.update(n_timesteps=round(10.0 * rate) * 2 + 64, n_envs=2, n_steps=64, batch_size=64, eval_freq=10**6,
-              eval_episodes=1, env_config={"control_frequency": rate})  # fmt: skip
+              eval_episodes=1, env_config={"control_frequency": rate})
     train("ppo", hyperparameters=hp, run_dir=tmp_path / "run", progress_bar=False)
     with (tmp_path / "run" / "monitor.csv").open() as fh:
         next(fh)  # the JSON header line

@@ -55,7 +55,7 @@ def test_csv_loader_units_and_bad_files(tmp_path):
     t = np.arange(20) * 0.01
     good = tmp_path / "good.csv"
     np.savetxt(good, np.column_stack([t, 5 * np.sin(t), 5 * np.cos(t), 100 * np.sin(t)]), delimiter=",",
-               header="t,x,v,force", comments="")  # fmt: skip
+               header="t,x,v,force", comments="")
     rec = load_csv(good, x_unit="mm", force_unit="kN")
     assert rec.x.max() == pytest.approx(5e-3 * np.sin(t).max()) and rec.force.max() == pytest.approx(
         1e5 * np.sin(t).max()

@@ -183,5 +183,5 @@ def test_simd_and_one_car_paths_agree_to_rounding_over_a_long_rough_run():
     assert (bad == -1).all()
     for i in range(0, n, 11):
         o1, _ = kernel.rollout(car.initial_state(0.0)[None, :], volts[i : i + 1], roads[i : i + 1], 0.005, m,
-                               car.packed)  # fmt: skip
+                               car.packed)
         _same_to_rounding(o1[0], out[i])

@@ -7,7 +7,7 @@ from mr_suspension_env import metrics as M
 
 # ISO 2631-1:1997 Table 3, Wk (one-third-octave band centres), 0.5–80 Hz.
 WK_TABLE = {0.5: 0.418, 1.0: 0.482, 2.0: 0.531, 4.0: 0.967, 6.3: 1.054, 8.0: 1.036, 12.5: 0.902, 16.0: 0.768,
-            20.0: 0.636, 31.5: 0.405, 50.0: 0.246, 80.0: 0.132}  # fmt: skip
+            20.0: 0.636, 31.5: 0.405, 50.0: 0.246, 80.0: 0.132}
 
 
 @pytest.mark.parametrize("f,expected", sorted(WK_TABLE.items()))

@@ -13,7 +13,7 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 SKIP = shutil.ignore_patterns(".git", ".venv", "runs", "out", "build", "dist", "*.egg-info", "__pycache__",
-                              ".pytest_cache", ".ruff_cache", ".hypothesis")  # fmt: skip
+                              ".pytest_cache", ".ruff_cache", ".hypothesis")
 CHECK = """
 import json
 from pathlib import Path
@@ -32,7 +32,7 @@ def test_the_installed_wheel_finds_its_configs(tmp_path):
     shutil.copytree(ROOT, src, ignore=SKIP)
     wheels = tmp_path / "wheels"
     res = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation", "-w",
-                          str(wheels), str(src)], capture_output=True, text=True, timeout=300)  # fmt: skip
+                          str(wheels), str(src)], capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr
     (wheel,) = wheels.glob("mr_suspension_env-*.whl")
     venv = tmp_path / "venv"
@@ -41,10 +41,10 @@ def test_the_installed_wheel_finds_its_configs(tmp_path):
     # the dependencies come from this venv's site-packages, listed in a .pth: the .pth files there (this
     # checkout's editable install among them) are not read, so only the wheel provides the package
     site = Path(subprocess.check_output([py, "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"],
-                                        text=True).strip())  # fmt: skip
+                                        text=True).strip())
     (site / "deps.pth").write_text(sysconfig.get_path("purelib") + "\n")
     res = subprocess.run([py, "-m", "pip", "install", "-q", "--no-deps", "--no-index", str(wheel)], capture_output=True,
-                         text=True, timeout=300)  # fmt: skip
+                         text=True, timeout=300)
     assert res.returncode == 0, res.stderr
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()

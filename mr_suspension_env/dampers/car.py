@@ -75,7 +75,7 @@ def simulate_with_damper(
     n = round(duration / dt)
     t = np.arange(n + 1) * dt
     sol = solve_ivp(rhs, (0.0, t[-1]), np.concatenate((np.zeros(4), s0)), method="LSODA", t_eval=t, rtol=rtol,
-                    atol=1e-12, max_step=10 * dt)  # fmt: skip
+                    atol=1e-12, max_step=10 * dt)
     if not sol.success or not np.all(np.isfinite(sol.y)):
         raise SimulationDiverged(f"{model.name} in the quarter car: {sol.message}")
     xb, vb, xw, vw = sol.y[:4]
@@ -89,4 +89,4 @@ def simulate_with_damper(
         sws=xb - xw, dtl=kt * (xr - xw), damper_force=f, damper_velocity=vb - vw,
         voltage_command=np.full_like(t, voltage), voltage_filtered=s[names.index("U")] if "U" in names else zeros,
         y=s[names.index("y")] + xw if "y" in names else zeros, z=s[names.index("z")] if "z" in names else zeros,
-    )  # fmt: skip
+    )

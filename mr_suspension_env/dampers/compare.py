@@ -37,17 +37,17 @@ def compare_models(out_dir: str | Path, amplitude: float = 0.02, frequency: floa
     for name, lp in loops.items():
         top, bottom = lp.force_at_zero_velocity()
         rows.append({"model": name, "energy_per_cycle_J": lp.energy_per_cycle(), "peak_force_N": lp.peak_force(),
-                     "force_at_zero_velocity_top_N": top, "force_at_zero_velocity_bottom_N": bottom})  # fmt: skip
+                     "force_at_zero_velocity_top_N": top, "force_at_zero_velocity_bottom_N": bottom})
     files["table_csv"], files["table_md"] = out / "model_comparison.csv", out / "model_comparison.md"
     with files["table_csv"].open("w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
     lines = ["| model | energy per cycle (J) | peak force (kN) | force at v = 0, x = +A (kN) | at x = −A (kN) |",
-             "|---|---|---|---|---|"]  # fmt: skip
+             "|---|---|---|---|---|"]
     for r in rows:
         top, bottom = 1e-3 * r["force_at_zero_velocity_top_N"], 1e-3 * r["force_at_zero_velocity_bottom_N"]
         lines.append(f"| {r['model']} | {r['energy_per_cycle_J']:.1f} | {1e-3 * r['peak_force_N']:.2f} | "
-                     f"{top:.2f} | {bottom:.2f} |")  # fmt: skip
+                     f"{top:.2f} | {bottom:.2f} |")
     files["table_md"].write_text("\n".join(lines) + "\n")
     return files

@@ -31,7 +31,7 @@ class HystereticBingham(DamperModel):
 
     def force(self, x, v, a, state, voltage=0.0):
         return (self.c0 * v + self.k0 * x + self.Fy * np.tanh((v + self.lambda1 * x) * self.lambda2) + self.f0
-                + self.mass * a)  # fmt: skip
+                + self.mass * a)
 
 
 @dataclass(frozen=True)

@@ -76,7 +76,7 @@ def sine_loop(
 
         zb = model.z_bound() or 1.0
         sol = solve_ivp(rhs, (0.0, t[-1]), s0, method="LSODA", t_eval=t, rtol=1e-8, atol=1e-10 * max(zb, amplitude),
-                        max_step=0.25 / (frequency * 50))  # fmt: skip
+                        max_step=0.25 / (frequency * 50))
         if not sol.success:
             raise RuntimeError(f"{model.name}: the loop integration failed: {sol.message}")
         states = sol.y

@@ -14,7 +14,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def evaluate_cli(*args):
     return subprocess.run([sys.executable, str(ROOT / "evaluate.py"), "--no-progress", *args], capture_output=True,
-                          text=True, timeout=600, cwd=ROOT)  # fmt: skip
+                          text=True, timeout=600, cwd=ROOT)
 
 
 @pytest.fixture(scope="module")
@@ -34,7 +34,7 @@ def test_writes_every_file_with_the_right_columns(small_run):
     assert len(rows) == 2 * 3  # policies × seeds
     fs, load = 100.0, 2707.0
     expected = set(metrics.episode_metrics(np.ones(10), np.ones(10), np.ones(10), np.ones(10), np.ones(10),
-                                           np.ones(10), fs, load))  # fmt: skip
+                                           np.ones(10), fs, load))
     assert list(rows[0])[:4] == ["policy", "scenario", "seed", "return"] and expected <= set(rows[0])
     data = json.loads((small_run / "metrics.json").read_text())
     assert len(data["rows"]) == 6 and len(data["constant_voltage_curve"]) == 9

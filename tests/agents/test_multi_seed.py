@@ -27,7 +27,7 @@ MRQuarterCar-v0:
 
 def cli(script, *args):
     return subprocess.run([sys.executable, str(ROOT / script), "--no-progress", *args], capture_output=True, text=True,
-                          timeout=600, cwd=ROOT)  # fmt: skip
+                          timeout=600, cwd=ROOT)
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +35,7 @@ def seed_set(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("seeds")
     (tmp / "ppo.yml").write_text(TINY)
     res = cli("train.py", "--algo", "ppo", "--config", str(tmp / "ppo.yml"), "--seeds", "3", "5", "--workers", "2",
-              "--run-dir", str(tmp / "set"))  # fmt: skip
+              "--run-dir", str(tmp / "set"))
     assert res.returncode == 0, res.stderr
     return tmp, res
 
@@ -60,7 +60,7 @@ def test_an_existing_seed_folder_is_not_replaced_without_force(seed_set):
     tmp, _ = seed_set
     before = (tmp / "set" / "seed_5" / "final_model.zip").read_bytes()
     res = cli("train.py", "--algo", "ppo", "--config", str(tmp / "ppo.yml"), "--seeds", "5", "7",
-              "--run-dir", str(tmp / "set"))  # fmt: skip
+              "--run-dir", str(tmp / "set"))
     assert res.returncode == 2 and "seed_5" in res.stderr and "--force" in res.stderr
     assert (tmp / "set" / "seed_5" / "final_model.zip").read_bytes() == before and not (tmp / "set" / "seed_7").exists()
 
@@ -70,7 +70,7 @@ def test_flags_that_do_not_go_together_are_refused(tmp_path):
                          (["--workers", "2"], "--workers needs --seeds"),
                          (["--seeds", "1", "1"], "duplicates"),
                          (["--sweep", "--seeds", "1"], "--sweep cannot be combined with --seeds"),
-                         (["--storage", "sqlite:///x.db"], "--storage needs --sweep")):  # fmt: skip
+                         (["--storage", "sqlite:///x.db"], "--storage needs --sweep")):
         res = cli("train.py", "--algo", "ppo", "--run-dir", str(tmp_path / "r"), *args)
         assert res.returncode == 2 and needle in res.stderr, (args, res.stderr)
     assert not (tmp_path / "r").exists()
@@ -80,7 +80,7 @@ def test_evaluate_reports_the_spread_across_seeds(seed_set):
     tmp, _ = seed_set
     out = tmp / "eval"
     res = cli("evaluate.py", "--policies", "passive", str(tmp / "set"), "--scenarios", "iso-C-20", "paper-step",
-              "--seeds", "2", "--out", str(out))  # fmt: skip
+              "--seeds", "2", "--out", str(out))
     assert res.returncode == 0, res.stderr
     rows = list(csv.DictReader(io.StringIO((out / "metrics.csv").read_text())))
     mine = [r for r in rows if r["policy"] == "ppo:set"]
@@ -91,7 +91,7 @@ def test_evaluate_reports_the_spread_across_seeds(seed_set):
     report = (out / "report.md").read_text()
     section = report.split("## Across training seeds")[1].split("## Ranking")[0]
     per_seed = {s: np.mean([float(r["return"]) for r in mine if r["train_seed"] == s and r["scenario"] == "iso-C-20"])
-                for s in ("3", "5")}  # fmt: skip
+                for s in ("3", "5")}
     for s, value in per_seed.items():
         line = next(ln for ln in section.splitlines() if ln.startswith(f"| {s} |"))
         assert float(line.split("|")[2]) == pytest.approx(value, rel=1e-3)

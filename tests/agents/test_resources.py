@@ -14,7 +14,7 @@ from agents.sweep import sweep
 from agents.training import ConfigError, load_hyperparameters, train
 
 TINY = {"n_timesteps": 256, "n_envs": 2, "n_steps": 64, "batch_size": 64, "n_epochs": 1, "eval_freq": 128,
-        "eval_episodes": 2, "checkpoint_freq": 128, "policy_kwargs": {"net_arch": [8]}}  # fmt: skip
+        "eval_episodes": 2, "checkpoint_freq": 128, "policy_kwargs": {"net_arch": [8]}}
 
 
 @contextmanager
@@ -42,7 +42,7 @@ def test_training_closes_everything_when_done_interrupted_or_failing(tmp_path):
 
     with no_leaks():
         s = train("ppo", hyperparameters=tiny_hp(), run_dir=tmp_path / "ctrl-c", progress_bar=False,
-                  after_eval=interrupt)  # fmt: skip
+                  after_eval=interrupt)
     assert s["interrupted"]
 
     def broken(step, mean_return):
@@ -60,15 +60,15 @@ def test_a_sweep_closes_its_trials_and_its_database(tmp_path):
     (tmp_path / "search.yml").write_text(yaml.safe_dump({"MRQuarterCar-v0": {
         "trial": {"n_timesteps": 256, "eval_freq": 128},
         "median_pruner": {"n_startup_trials": 0, "n_warmup_steps": 0},
-        "params": {"n_epochs": {"choices": [1, 2]}}}}))  # fmt: skip
+        "params": {"n_epochs": {"choices": [1, 2]}}}}))
     with no_leaks():
         s = sweep("ppo", 2, run_dir=tmp_path / "sweep", config_path=tmp_path / "ppo.yml",
-                  search_path=tmp_path / "search.yml", log=lambda *_: None)  # fmt: skip
+                  search_path=tmp_path / "search.yml", log=lambda *_: None)
     assert sum(s["states"].values()) == 2
 
 
 def test_an_evaluation_closes_its_envs(tmp_path):
     with no_leaks():
         evaluate(["passive", "skyhook"], DEFAULT_SUITE, 1, tmp_path / "out", scenarios=["iso-C-20"],
-                 progress=False)  # fmt: skip
+                 progress=False)
     assert (tmp_path / "out" / "report.md").exists()

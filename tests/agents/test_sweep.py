@@ -51,7 +51,7 @@ def tiny(tmp_path):
 
 def sweep_args(tiny, run_dir, *extra):
     return [sys.executable, str(ROOT / "train.py"), "--algo", "ppo", "--sweep", "--config", str(tiny / "ppo.yml"),
-            "--search", str(tiny / "search.yml"), "--run-dir", str(run_dir), *extra]  # fmt: skip
+            "--search", str(tiny / "search.yml"), "--run-dir", str(run_dir), *extra]
 
 
 def load_trials(storage, name):
@@ -76,7 +76,7 @@ def test_search_space_errors_name_the_key(tmp_path):
                          ("params: {gamma: {choices: []}}", "params.gamma.choices must be a non-empty list"),
                          ("params: {gamma: {low: 0.9, high: 1, stepp: 2}}", "unknown key(s) ['stepp']"),
                          ("params: {gamma: {choices: [0.9]}}\ntrail: {}", "unknown key(s) ['trail']"),
-                         ("params: {gamma: {choices: [0.9]}}\nmedian_pruner: {n_warm: 3}", "['n_warm']")):  # fmt: skip
+                         ("params: {gamma: {choices: [0.9]}}\nmedian_pruner: {n_warm: 3}", "['n_warm']")):
         path.write_text("MRQuarterCar-v0:\n  " + body.replace("\n", "\n  ") + "\n")
         with pytest.raises(SweepError) as info:
             load_search_space("ppo", path)
@@ -86,7 +86,7 @@ def test_search_space_errors_name_the_key(tmp_path):
 def test_an_unknown_hyperparameter_in_the_search_space_fails_before_any_trial(tiny):
     (tiny / "search.yml").write_text(TINY_SEARCH.replace("n_epochs:", "n_epoch:"))
     res = subprocess.run(sweep_args(tiny, tiny / "run", "--n-trials", "2"), capture_output=True, text=True,
-                         timeout=300, cwd=ROOT)  # fmt: skip
+                         timeout=300, cwd=ROOT)
     assert res.returncode == 2 and "'n_epoch'" in res.stderr
     assert not (tiny / "run").exists()
 
@@ -97,7 +97,7 @@ def test_tiny_sweep_on_sqlite_completes_and_writes_the_best_config(tiny):
 
     run = tiny / "run"
     s = sweep("ppo", 3, sampler="random", pruner="none", run_dir=run, config_path=tiny / "ppo.yml",
-              search_path=tiny / "search.yml", log=lambda _: None)  # fmt: skip
+              search_path=tiny / "search.yml", log=lambda _: None)
     assert s["states"] == {"COMPLETE": 3}
     trials = load_trials(f"sqlite:///{run / 'study.db'}", "ppo-sweep")
     assert len({json.dumps(t.params, sort_keys=True) for t in trials}) == 3  # three different draws
@@ -116,7 +116,7 @@ def test_tiny_sweep_on_sqlite_completes_and_writes_the_best_config(tiny):
         assert info["best_validation_return"] == pytest.approx(t.value)
     # the study is complete: a further call runs nothing and keeps everything
     again = sweep("ppo", 3, sampler="random", pruner="none", run_dir=run, config_path=tiny / "ppo.yml",
-                  search_path=tiny / "search.yml", log=lambda _: None)  # fmt: skip
+                  search_path=tiny / "search.yml", log=lambda _: None)
     assert again["states"] == {"COMPLETE": 3}
 
 
@@ -125,7 +125,7 @@ def run_two_workers(tiny, storage, n_trials=4):
     procs = [subprocess.Popen(sweep_args(tiny, tiny / f"worker{k}", "--n-trials", str(n_trials), "--storage", storage,
                                          "--study-name", name, "--sampler", "random", "--pruner", "none"),
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
-             for k in range(2)]  # fmt: skip
+             for k in range(2)]
     for p in procs:
         _, err = p.communicate(timeout=600)
         assert p.returncode == 0, err
@@ -162,7 +162,7 @@ def test_a_killed_worker_leaves_the_study_usable_and_its_trial_is_retried(tiny):
     storage = f"sqlite:///{tiny / 'study.db'}"
     common = ("--storage", storage, "--sampler", "random", "--pruner", "none", "--heartbeat", "1")
     first = subprocess.Popen(sweep_args(tiny, tiny / "w1", "--n-trials", "3", *common), stdout=subprocess.DEVNULL,
-                             stderr=subprocess.DEVNULL, cwd=ROOT)  # fmt: skip
+                             stderr=subprocess.DEVNULL, cwd=ROOT)
     try:
         deadline = time.monotonic() + 300
         running = []
@@ -171,7 +171,7 @@ def test_a_killed_worker_leaves_the_study_usable_and_its_trial_is_retried(tiny):
             if (tiny / "study.db").exists():
                 try:
                     running = [t for t in load_trials(storage, "ppo-sweep")
-                               if t.state.name == "RUNNING" and len(t.params) == 3]  # fmt: skip
+                               if t.state.name == "RUNNING" and len(t.params) == 3]
                 except Exception:  # the study is still being created
                     running = []
             time.sleep(0.05)
@@ -184,7 +184,7 @@ def test_a_killed_worker_leaves_the_study_usable_and_its_trial_is_retried(tiny):
     # A heartbeat is stale after 2 s (twice the interval): the second worker must start later than that.
     time.sleep(max(0.0, 2.2 - (time.monotonic() - killed_at)))
     res = subprocess.run(sweep_args(tiny, tiny / "w2", "--n-trials", "3", *common), capture_output=True, text=True,
-                         timeout=600, cwd=ROOT)  # fmt: skip
+                         timeout=600, cwd=ROOT)
     assert res.returncode == 0, res.stderr
     trials = load_trials(storage, "ppo-sweep")
     assert trials[killed.number].state.name == "FAIL"
@@ -201,11 +201,11 @@ def test_a_killed_worker_leaves_the_study_usable_and_its_trial_is_retried(tiny):
 
 @pytest.mark.parametrize("url, needle", [("bogus://nowhere", "Can't load plugin"),
                                          ("postgresql://u:secret@127.0.0.1:1/optuna", "Connection refused"),
-                                         ("sqlite:////no/such/folder/x.db", "unable to open database")])  # fmt: skip
+                                         ("sqlite:////no/such/folder/x.db", "unable to open database")])
 def test_a_bad_storage_url_fails_fast_with_a_clear_message(tiny, url, needle):
     start = time.monotonic()
     res = subprocess.run(sweep_args(tiny, tiny / "run", "--storage", url), capture_output=True, text=True,
-                         timeout=120, cwd=ROOT)  # fmt: skip
+                         timeout=120, cwd=ROOT)
     assert res.returncode == 2 and "cannot open the study database" in res.stderr and needle in res.stderr
     assert "secret" not in res.stderr  # the password is not echoed
     assert time.monotonic() - start < 60 and not (tiny / "run").exists()
@@ -216,9 +216,9 @@ def test_a_worker_with_another_config_cannot_join_the_study(tiny):
 
     run = tiny / "run"
     sweep("ppo", 1, sampler="random", pruner="none", run_dir=run, config_path=tiny / "ppo.yml",
-          search_path=tiny / "search.yml", log=lambda _: None)  # fmt: skip
+          search_path=tiny / "search.yml", log=lambda _: None)
     (tiny / "other.yml").write_text(TINY_CONFIG.replace("n_steps: 32", "n_steps: 64"))
     with pytest.raises(SweepError, match="different base_config"):
         sweep("ppo", 2, sampler="random", pruner="none", run_dir=run, config_path=tiny / "other.yml",
-              search_path=tiny / "search.yml", log=lambda _: None)  # fmt: skip
+              search_path=tiny / "search.yml", log=lambda _: None)
     assert len(load_trials(f"sqlite:///{run / 'study.db'}", "ppo-sweep")) == 1  # nothing ran

@@ -10,7 +10,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def train_cli(*args, timeout=600):
     return subprocess.run([sys.executable, str(ROOT / "train.py"), "--no-progress", *args], capture_output=True,
-                          text=True, timeout=timeout, cwd=ROOT)  # fmt: skip
+                          text=True, timeout=timeout, cwd=ROOT)
 
 
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
@@ -72,7 +72,7 @@ def _tiny_ppo(**extra):
 
     return {**load_hyperparameters("ppo"), "n_timesteps": 1024, "n_envs": 2, "n_steps": 64, "batch_size": 64,
             "n_epochs": 1, "eval_freq": 128, "eval_episodes": 2, "checkpoint_freq": 128,
-            "policy_kwargs": {"net_arch": [8]}, "env_config": {"episode_duration": 1.0}, **extra}  # fmt: skip
+            "policy_kwargs": {"net_arch": [8]}, "env_config": {"episode_duration": 1.0}, **extra}
 
 
 def _monitor_rows(run):
@@ -141,7 +141,7 @@ def test_ctrl_c_saves_a_checkpoint_and_exits_130(tmp_path):
     (tmp_path / "ppo.yml").write_text(yaml.safe_dump({"MRQuarterCar-v0": _tiny_ppo(n_timesteps=10**7)}))
     res = subprocess.run([sys.executable, "-c", CTRL_C, "--no-progress", "--algo", "ppo", "--config",
                           str(tmp_path / "ppo.yml"), "--run-dir", str(run)], capture_output=True, text=True,
-                         timeout=120, cwd=ROOT)  # fmt: skip
+                         timeout=120, cwd=ROOT)
     assert res.returncode == 130, res.stderr
     assert f"--resume {run}" in res.stderr and (run / "checkpoint.zip").exists()
     info = json.loads((run / "run_info.json").read_text())

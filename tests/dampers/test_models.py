@@ -13,11 +13,11 @@ from mr_suspension_env.dampers.car import simulate_with_damper
 from mr_suspension_env.dampers.loops import sine_loop
 
 HYSTERETIC = ["hysteretic_bingham", "hysteretic_bingham_mass", "bouc_wen", "bouc_wen_mass", "modified_bouc_wen",
-              "modified_bouc_wen_mass", "modified_bouc_wen_voltage", "bouc_wen_variable_damping"]  # fmt: skip
+              "modified_bouc_wen_mass", "modified_bouc_wen_voltage", "bouc_wen_variable_damping"]
 BOUC_WEN = ["bouc_wen", "bouc_wen_mass", "modified_bouc_wen", "modified_bouc_wen_mass", "modified_bouc_wen_voltage",
-            "bouc_wen_variable_damping"]  # fmt: skip
+            "bouc_wen_variable_damping"]
 MASS_PAIRS = [("hysteretic_bingham", "hysteretic_bingham_mass", 14424.0), ("bouc_wen", "bouc_wen_mass", 14424.0),
-              ("modified_bouc_wen", "modified_bouc_wen_mass", 14929.0)]  # fmt: skip
+              ("modified_bouc_wen", "modified_bouc_wen_mass", 14929.0)]
 
 
 def test_paper_parameters_are_the_defaults():
@@ -83,7 +83,7 @@ def test_every_model_dissipates_energy_per_steady_cycle(name):
 def test_voltage_dependent_force_grows_monotonically_with_voltage():
     peaks = [sine_loop(make_damper("modified_bouc_wen_voltage"), voltage=v).peak_force() for v in np.linspace(0, 2, 6)]
     energies = [sine_loop(make_damper("modified_bouc_wen_voltage"), voltage=v).energy_per_cycle()
-                for v in np.linspace(0, 2, 6)]  # fmt: skip
+                for v in np.linspace(0, 2, 6)]
     assert np.all(np.diff(peaks) > 0) and np.all(np.diff(energies) > 0)
 
 
@@ -154,10 +154,10 @@ def test_every_model_plugs_into_the_quarter_car(name):
 
 
 @pytest.mark.parametrize("name", ["bouc_wen", "bouc_wen_mass", "modified_bouc_wen", "modified_bouc_wen_mass",
-                                  "bouc_wen_variable_damping"])  # fmt: skip
+                                  "bouc_wen_variable_damping"])
 @pytest.mark.parametrize(("kwargs", "match"), [({"gamma": -1e6}, "gamma must be >= 0"),
                                                ({"beta": -1e9}, "beta \\+ gamma must be > 0"),
-                                               ({"A": 0.0}, "A must be a positive")])  # fmt: skip
+                                               ({"A": 0.0}, "A must be a positive")])
 def test_parameters_outside_the_bounded_hysteresis_region_are_refused(name, kwargs, match):
     with pytest.raises(ValueError, match=match):
         make_damper(name, **kwargs)
