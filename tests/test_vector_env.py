@@ -64,10 +64,17 @@ def test_a_large_vector_env_matches_single_envs_to_rounding():
 @pytest.mark.parametrize("mode", ["sync", "async"])
 def test_make_vec_sync_and_async_modes(mode):
     venv = gym.make_vec("MRQuarterCar-v0", num_envs=2, vectorization_mode=mode)
+    native = MRQuarterCarVectorEnv(2)
     obs, _ = venv.reset(seed=1)
+    ref, _ = native.reset(seed=1)
+    assert np.array_equal(obs, ref)
+    actions = np.array([[0.0], [2.0]], np.float32)
     for _ in range(5):
-        obs, rew, _term, _trunc, _ = venv.step(venv.action_space.sample())
-    assert obs.shape == (2, 6) and np.isfinite(obs).all() and np.isfinite(rew).all()
+        obs, rew, _term, _trunc, _ = venv.step(actions)
+        ref, ref_rew, *_ = native.step(actions)
+    assert obs.shape == (2, 6)  # car i of every vectorisation mode is the single env seeded 1 + i
+    assert np.array_equal(obs, ref) and np.array_equal(rew, ref_rew)
+    assert not np.array_equal(obs[0], obs[1])  # 0 V and 2 V: the cars really differ
     venv.close()
 
 

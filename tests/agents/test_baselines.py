@@ -83,8 +83,19 @@ def test_clipped_optimal_heaviside_law_on_measured_force():
 
 
 def test_lqr_gain_stabilises_the_linear_car():
-    K = quarter_car_lqr(VehicleParams(), {"acc": 1.0, "sws": 100.0, "dtl": 30.0}, 1.0, 0.08, 2707.0, 1e-3)
+    v = VehicleParams()
+    K = quarter_car_lqr(v, {"acc": 1.0, "sws": 100.0, "dtl": 30.0}, 1.0, 0.08, v.static_tire_load, 1e-3)
     assert K.shape == (1, 4) and np.isfinite(K).all()
+    # the undamped linear car (x = [x_B − x_W, ẋ_B, x_W − x_r, ẋ_W], input f pushing the body down)
+    mb, mw, ks, kt = v.body_mass, v.wheel_mass, v.spring_stiffness, v.tire_stiffness
+    A = np.array([[0, 1, 0, -1], [-ks / mb, 0, 0, 0], [0, 0, 0, 1], [ks / mw, 0, -kt / mw, 0]], dtype=float)
+    B = np.array([[0.0], [-1.0 / mb], [0.0], [1.0 / mw]])
+    open_loop = np.linalg.eigvals(A)
+    closed_loop = np.linalg.eigvals(A - B @ K)
+    assert np.allclose(open_loop.real, 0.0, atol=1e-9)  # two undamped modes: body bounce and wheel hop
+    assert closed_loop.real.max() < -0.5  # the LQR force damps both (every pole well inside the left half)
+    freqs = sorted(abs(closed_loop.imag))[::2]  # one of each conjugate pair
+    assert freqs[0] < 2 * np.pi * 2 and freqs[1] > 2 * np.pi * 7  # still a body mode below 2 Hz, a wheel mode above 7
 
 
 def test_inverse_model_tracks_a_skyhook_force():
