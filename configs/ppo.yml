@@ -1,6 +1,6 @@
 # PPO on MRQuarterCar-v0 (rl-baselines3-zoo format). `python train.py --algo ppo` uses this file.
-# Budget: 2M steps, about 3 minutes on this 2-core machine (the env steps 32 cars in one kernel call);
-# validation return plateaus from about 0.5M steps (README, "Training").
+# Budget: 2M steps (the env steps 32 cars in one kernel call); the validation return plateaus well
+# before the end (README, "Training", has the measured wall time and returns).
 default:
   policy: MlpPolicy
   normalize: true

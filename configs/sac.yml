@@ -1,5 +1,5 @@
 # SAC on MRQuarterCar-v0 (rl-baselines3-zoo format). `python train.py --algo sac` uses this file.
-# Budget: 600k steps, about 7 minutes on this 2-core machine (README, "Training").
+# Budget: 600k steps (README, "Training", has the measured wall time and returns).
 # action_low: SAC's tanh-squashed policy cannot reach the bound of its action box, yet a good law sits
 # at 0 V most of the time (PPO's policy: 72 % of steps below 0.05 V); with the box widened to
 # [-2, 2] V the env clips every negative command to 0 V, so "off" is half the agent's range.

@@ -20,11 +20,10 @@ from .roads import ISO8608_CLASSES, RoadSampler
 _SAMPLER = RoadSampler()  # its field defaults are the env's default training mix
 
 # Reward weights (see MRQuarterCarEnv's docstring, "Rewards"): each term is normalised by a physical
-# scale (a_ref, the rattle space, the static tire load), then weighted. Chosen from
-# benchmarks/reward_terms.py (128 training-road episodes): the passive car's weighted terms are then
-# about equal (2.41, 2.29, 2.21 per step), and constant voltages cost 8.12 (0 V), 6.89 (0.25 V),
-# 7.14 (0.5 V), 9.08 (1 V), 15.05 (2 V) against 6.91 passive: comfort, travel and road holding pull
-# different ways, so a controller has a real trade-off to learn.
+# scale (a_ref, the rattle space, the static tire load), then weighted. Chosen with
+# benchmarks/reward_terms.py (its table is in README) so that the passive car's three weighted terms
+# are about equal and the best constant voltage only ties the passive car: comfort, travel and road
+# holding pull different ways, so a controller has a real trade-off to learn.
 DEFAULT_REWARD_WEIGHTS = {"acc": 1.0, "sws": 100.0, "dtl": 30.0}
 
 

@@ -1,6 +1,6 @@
 """The 2-DOF quarter car of the paper's section 4 (eqs. 20–29) with an MR or a passive damper.
 
-Conventions (design.md): upward positive; coordinates about static equilibrium, so gravity and the
+Conventions (README, "Conventions"): upward positive; coordinates about static equilibrium, so gravity and the
 accumulator preload k1·x0 are balanced before t = 0 and cause no start-up transient;
 SWS = x_B − x_W (extension positive); DTL = k_t·(x_r − x_W) (tire force change, compression positive);
 the damper force f_d is the change about equilibrium and acts on the body downward when positive

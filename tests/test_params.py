@@ -17,7 +17,7 @@ def test_paper_defaults():
 def test_derived_quantities():
     v, d = VehicleParams(), MRDamperParams()
     assert v.static_tire_load == pytest.approx(276 * 9.80665)
-    assert d.z_max == pytest.approx(5.14e-3, rel=1e-3)  # design.md: 5.14 mm for Table 1
+    assert d.z_max == pytest.approx(5.14e-3, rel=1e-3)  # 5.14 mm for Table 1: (A/(β+γ))^(1/2)
     assert d.c0(2.0) == 784 + 2 * 1803 and d.c1(1.0) == 14649 + 34622 and d.alpha(0.5) == 12441 + 0.5 * 38430
     assert d.preload == pytest.approx(840 * 0.0908)
     assert 1.0 < v.body_frequency_hz < 1.5 and 10 < v.wheel_frequency_hz < 12
