@@ -9,13 +9,17 @@ Each repeat measures ours and then CartPole back to back and takes their ratio; 
 repeats are printed. Pairing matters on a shared machine: a slow spell then slows both sides of one
 ratio instead of one side of the median.
 
-Run: ``.venv/bin/python benchmarks/bench_env.py [--seconds S] [--repeats N]``
+Run: ``.venv/bin/python benchmarks/bench_env.py [--seconds S] [--repeats N] [--out FILE.md]`` (README's
+table: ``--out docs/results/bench_env.md``, then ``scripts/results.py splice``).
 """
 
 from __future__ import annotations
 
 import argparse
+import shlex
 import statistics
+import sys
+from pathlib import Path
 
 import gymnasium as gym
 from gymnasium.utils.performance import benchmark_step, benchmark_vector_step
@@ -35,6 +39,7 @@ def main() -> None:
     parser.add_argument("--seconds", type=int, default=3, help="duration of each measurement")
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--num-envs", type=int, default=1024)
+    parser.add_argument("--out", help="also write the table as Markdown (with the command and date) to this file")
     args = parser.parse_args()
 
     ours = gym.make("MRQuarterCar-v0")
@@ -43,6 +48,8 @@ def main() -> None:
     o, c, r = _paired(lambda: benchmark_step(ours, target_duration=args.seconds, seed=0),
                       lambda: benchmark_step(cart, target_duration=args.seconds, seed=0), args.repeats)
     print(f"1. single env:  MRQuarterCar-v0 {o:,.0f} steps/s, CartPole-v1 {c:,.0f} steps/s, ratio {r:.2f}")
+    rows = [f"| single env via `gym.make`, `benchmark_step` | {o:,.0f} steps/s | {c:,.0f} steps/s | **{r:.2f}** "
+            "| ≥ 0.5 |"]
 
     n = args.num_envs
     vo = gym.make_vec("MRQuarterCar-v0", num_envs=n, vectorization_mode="vector_entry_point")
@@ -52,6 +59,15 @@ def main() -> None:
     o, c, r = _paired(lambda: benchmark_vector_step(vo, target_duration=sec, seed=0),
                       lambda: benchmark_vector_step(vc, target_duration=sec, seed=0), args.repeats)
     print(f"2. vector env ({n}): MRQuarterCar-v0 {o:,.0f} steps/s, CartPole-v1 {c:,.0f} steps/s, ratio {r:.2f}")
+    rows.append(f"| native vector env, {n} envs, `benchmark_vector_step` | {o / 1e6:.2f}·10⁶ steps/s | "
+                f"{c / 1e6:.2f}·10⁶ steps/s | **{r:.2f}** | ≥ 0.5 |")
+    if args.out:
+        from mr_suspension_env.outputs import stamp
+
+        command = "python benchmarks/bench_env.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+        head = (f"| throughput (each repeat runs ours and CartPole back to back; medians of {args.repeats} × "
+                f"{args.seconds} s) | MRQuarterCar-v0 | CartPole-v1 | ratio | target |\n|---|---|---|---|---|\n")
+        Path(args.out).write_text(stamp(command.strip()) + head + "\n".join(rows) + "\n")
 
 
 if __name__ == "__main__":

@@ -299,12 +299,10 @@ def _finish_step(record, road_buf, offsets, steps, bad, two_m, record_cols, road
     # A finite float64 state can still give an observation beyond float32 or a reward beyond float64
     # (huge scales or weights): nothing non-finite may leave the env, so such a car is flagged too.
     for i in range(n):
-        if bad[i] >= 0:
-            continue
-        ok = math.isfinite(reward[i])
+        total = reward[i]  # non-finite iff one of its terms is (float32 entries cannot overflow a float64 sum)
         for c in range(obs.shape[1]):
-            ok = ok and math.isfinite(obs[i, c])
-        if not ok:
+            total += obs[i, c]
+        if not math.isfinite(total) and bad[i] < 0:
             bad[i] = NONFINITE_OUTPUT
             n_bad += 1
     return n_bad
