@@ -43,6 +43,7 @@ def _train_one(kwargs: dict[str, Any]) -> dict[str, Any]:
 def train_seeds(
     algo: str,
     seeds: Sequence[int],
+    *,
     workers: int = 1,
     config_path: str | Path | None = None,
     timesteps: int | None = None,

@@ -339,6 +339,7 @@ def write_results(study, algo: str, base: Mapping[str, Any], space: SearchSpace,
 def sweep(
     algo: str,
     n_trials: int,
+    *,
     storage: str | None = None,
     study_name: str | None = None,
     sampler: str = "tpe",

@@ -67,8 +67,9 @@ def _run_sweep(args: argparse.Namespace) -> int:
     from .sweep import SweepError, sweep
 
     try:
-        s = sweep(args.algo, args.n_trials, args.storage, args.study_name, args.sampler, args.pruner, args.seed,
-                  args.run_dir, args.config, args.search, args.heartbeat, args.n_envs, args.timesteps)
+        s = sweep(args.algo, args.n_trials, storage=args.storage, study_name=args.study_name, sampler=args.sampler,
+                  pruner=args.pruner, seed=args.seed, run_dir=args.run_dir, config_path=args.config,
+                  search_path=args.search, heartbeat=args.heartbeat, n_envs=args.n_envs, timesteps=args.timesteps)
     except (SweepError, ConfigError, FileExistsError) as exc:
         return _error(str(exc))
     except KeyboardInterrupt:
@@ -88,8 +89,8 @@ def _run_seeds(args: argparse.Namespace) -> int:
     from .multi_seed import train_seeds
 
     try:
-        s = train_seeds(args.algo, args.seeds, args.workers, args.config, args.timesteps, args.n_envs, args.run_dir,
-                        args.force)
+        s = train_seeds(args.algo, args.seeds, workers=args.workers, config_path=args.config, timesteps=args.timesteps,
+                        n_envs=args.n_envs, set_dir=args.run_dir, force=args.force)
     except (ConfigError, FileExistsError, ValueError) as exc:
         return _error(str(exc))
     print(f"{len(s['results'])} of {len(args.seeds)} seeds trained → {s['set_dir']} (evaluate.py --policies "
@@ -106,8 +107,8 @@ def run(args: argparse.Namespace) -> int:
     if args.seeds:
         return _run_seeds(args)
     try:
-        s = train(args.algo, args.config, args.timesteps, args.seed, args.n_envs, args.run_dir, args.resume,
-                  args.force, progress_bar=not args.no_progress)
+        s = train(args.algo, config_path=args.config, timesteps=args.timesteps, seed=args.seed, n_envs=args.n_envs,
+                  run_dir=args.run_dir, resume=args.resume, force=args.force, progress_bar=not args.no_progress)
     except (ConfigError, FileExistsError, FileNotFoundError, ValueError) as exc:
         return _error(str(exc))
     except OSError as exc:  # an unwritable run folder, a full disk

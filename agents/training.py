@@ -17,6 +17,7 @@ import platform
 import shutil
 import time
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -264,8 +265,193 @@ def _restore_validation_history(eval_cb, run: Path) -> None:
     if best is not None and (run / "best_model.zip").exists():
         eval_cb.best_mean_reward = float(best)
 
+@dataclass
+class RunSetup:
+    """What the set-up phase decides: the folder, the resolved hyperparameters and the seed."""
+
+    algo: str
+    run: Path
+    hp: dict[str, Any]
+    seed: int
+    resume: bool
+    config_source: str | None  # the hyperparameter file, for run_info.json (None: given as a mapping)
+
+    @property
+    def n_envs(self) -> int:
+        return int(self.hp.get("n_envs", 1))
+
+    @property
+    def eval_episodes(self) -> int:
+        return int(self.hp.get("eval_episodes", 16))
+
+    @property
+    def normalize(self) -> tuple[bool, dict[str, Any]]:
+        """Whether to normalise, and VecNormalize's keywords (zoo style: true, false or a mapping)."""
+        value = self.hp.get("normalize", False)
+        return (True, dict(value)) if isinstance(value, Mapping) else (bool(value), {})
+
+
+def setup_run(algo: str, *, config_path: str | Path | None = None, timesteps: int | None = None, seed: int = 0,
+              n_envs: int | None = None, run_dir: str | Path | None = None, resume: str | Path | None = None,
+              force: bool = False, hyperparameters: Mapping[str, Any] | None = None) -> RunSetup:
+    """Phase 1: resolve the hyperparameters and the run folder (a resumed run's come from its record);
+    creates the folder of a new run, replacing a non-empty one only with ``force``."""
+    _algo_class(algo)
+    if resume is not None:
+        run = Path(resume)
+        if not ((run / "run_info.json").exists() and (run / CHECKPOINT).exists()):
+            raise FileNotFoundError(f"--resume {run}: no checkpoint there (need run_info.json and {CHECKPOINT})")
+        try:
+            info = json.loads((run / "run_info.json").read_text())
+            missing = [k for k in ("algo", "seed", "hyperparameters") if k not in info]
+            if missing:
+                raise KeyError(", ".join(missing))
+        except (ValueError, KeyError, TypeError) as exc:
+            raise ConfigError(f"--resume {run}: run_info.json is unreadable ({type(exc).__name__}: {exc})") from None
+        if info["algo"] != algo:
+            raise ConfigError(f"--resume {run} holds a {info['algo']} run, not {algo}")
+        hp = copy.deepcopy(info["hyperparameters"])
+        if timesteps is not None:  # resume towards a new total
+            hp["n_timesteps"] = int(timesteps)
+        return RunSetup(algo, run, hp, int(info["seed"]), True, info.get("config_file"))
+    if hyperparameters is not None:
+        check_hyperparameters(algo, hyperparameters, "hyperparameters")
+        hp = copy.deepcopy(dict(hyperparameters))
+    else:
+        hp = load_hyperparameters(algo, config_path)
+    if timesteps is not None:
+        hp["n_timesteps"] = int(timesteps)
+    if n_envs is not None:
+        hp["n_envs"] = int(n_envs)
+    run = Path(run_dir) if run_dir else Path("runs") / f"{algo}_seed{seed}"
+    if run.exists() and any(run.iterdir()):
+        if not force:
+            raise FileExistsError(f"run folder {run} exists and is not empty; pass --force to replace it")
+        shutil.rmtree(run)
+    run.mkdir(parents=True, exist_ok=True)
+    source = None if hyperparameters is not None else str(config_path or default_config_path(algo))
+    return RunSetup(algo, run, hp, seed, False, source)
+
+
+def open_envs(setup: RunSetup, opened: list[Any]):
+    """Phase 2: the training and validation envs (monitored, normalised as configured); each is
+    appended to ``opened`` as soon as it exists, so the caller can close it on every path."""
+    from stable_baselines3.common.monitor import ResultsWriter
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    hp, run = setup.hp, setup.run
+    env_config, action_low = hp.get("env_config", {}), hp.get("action_low")
+    train_env = VecMonitor(_make_vec(setup.n_envs, env_config, action_low=action_low))
+    opened.append(train_env)
+    # append to the monitor file on resume: the episodes before the interruption stay in it
+    fresh_monitor = not setup.resume or not (run / "monitor.csv").exists()
+    train_env.results_writer = ResultsWriter(str(run / "monitor.csv"), header={"t_start": train_env.t_start},
+                                             override_existing=fresh_monitor)
+    eval_env = VecMonitor(_make_vec(setup.eval_episodes, env_config, VALIDATION_SEED, action_low))
+    opened.append(eval_env)
+    normalize, normalize_kwargs = setup.normalize
+    if normalize:
+        if setup.resume and (run / CHECKPOINT_NORMALIZE).exists():
+            train_env = _load_normalize(run / CHECKPOINT_NORMALIZE, train_env)
+        else:
+            train_env = VecNormalize(train_env, gamma=hp.get("gamma", 0.99), **normalize_kwargs)
+        eval_env = VecNormalize(eval_env, training=False, norm_reward=False)  # wrapped as train_env
+    train_env.seed(setup.seed)
+    return train_env, eval_env
+
+
+def build_model(setup: RunSetup, train_env, verbose: int = 0):
+    """Phase 3: the algorithm, from the checkpoint on resume; a new run also writes its record
+    (config.yml, run_info.json with the resolved hyperparameters and package versions)."""
+    cls = _algo_class(setup.algo)
+    if setup.resume:
+        return _load_checkpoint(cls, setup.run, train_env)
+    hp, run = setup.hp, setup.run
+    kwargs = {k: _schedule(v) for k, v in hp.items() if k not in PROJECT_KEYS}
+    try:
+        model = cls(hp.get("policy", "MlpPolicy"), train_env, seed=setup.seed, device="cpu", verbose=verbose,
+                    tensorboard_log=str(run / "tensorboard"), **kwargs)
+    except (AssertionError, TypeError, ValueError) as exc:  # SB3 checks some values only here
+        raise ConfigError(f"{setup.algo} rejected the hyperparameters: {exc}") from None
+    record = {"algo": setup.algo, "seed": setup.seed, "hyperparameters": hp, "config_file": setup.config_source,
+              "packages": _package_versions(),
+              "validation": {"seed": VALIDATION_SEED, "episodes": setup.eval_episodes}}
+    (run / "config.yml").write_text(yaml.safe_dump({ENV_ID: hp}, sort_keys=False))
+    (run / "run_info.json").write_text(json.dumps(record, indent=2))
+    return model
+
+
+def make_eval_callback(setup: RunSetup, eval_env, after_eval: Callable[[int, float], bool] | None):
+    """The validation callback (best_model.zip, evaluations.npz); on resume it carries the history and
+    the best return so far. ``after_eval`` may stop training after a validation by returning False."""
+    from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
+
+    hook = None
+    if after_eval is not None:
+
+        class AfterEval(BaseCallback):
+            def _on_step(self) -> bool:
+                return bool(after_eval(self.num_timesteps, float(self.parent.last_mean_reward)))
+
+        hook = AfterEval()
+    eval_freq = int(setup.hp.get("eval_freq", 10000))
+    eval_cb = EvalCallback(eval_env, n_eval_episodes=setup.eval_episodes, eval_freq=max(1, eval_freq // setup.n_envs),
+                           best_model_save_path=str(setup.run), log_path=str(setup.run / "evaluations"),
+                           deterministic=True, callback_after_eval=hook, verbose=0)
+    if setup.resume:
+        _restore_validation_history(eval_cb, setup.run)
+    return eval_cb
+
+
+def learn(setup: RunSetup, model, eval_cb, progress_bar: bool = True) -> bool:
+    """Phase 4: train to the budget with checkpoints and validation; returns whether Ctrl-C stopped it
+    (the checkpoint is written either way)."""
+    from stable_baselines3.common.callbacks import CallbackList
+
+    checkpoint_cb, save_checkpoint = make_checkpoint_callback(setup.run, int(setup.hp.get("checkpoint_freq", 20000)))
+    remaining = int(setup.hp["n_timesteps"]) - model.num_timesteps
+    interrupted = False
+    try:
+        if remaining > 0:
+            model.learn(remaining, callback=CallbackList([checkpoint_cb, eval_cb]), progress_bar=progress_bar,
+                        reset_num_timesteps=not setup.resume, tb_log_name=setup.algo)
+    except KeyboardInterrupt:
+        interrupted = True
+    save_checkpoint(model, setup.run)
+    return interrupted
+
+
+def save_results(setup: RunSetup, model, eval_cb, train_env, eval_env, interrupted: bool,
+                 elapsed: float) -> dict[str, Any]:
+    """Phase 5: the final and best models, VecNormalize statistics and the run summary."""
+    run = setup.run
+    normalize, _ = setup.normalize
+    stopped_early = model.num_timesteps < int(setup.hp["n_timesteps"]) and not interrupted
+    if not interrupted and not np.isfinite(eval_cb.best_mean_reward):  # a budget below eval_freq: validate once
+        from stable_baselines3.common.evaluation import evaluate_policy
+        from stable_baselines3.common.vec_env import sync_envs_normalization
+
+        if normalize:
+            sync_envs_normalization(train_env, eval_env)
+        eval_cb.best_mean_reward, _ = evaluate_policy(model, eval_env, n_eval_episodes=setup.eval_episodes)
+        _atomic_save(model.save, run / "best_model.zip")
+    if not interrupted:
+        _atomic_save(model.save, run / "final_model.zip")
+        if normalize:
+            _atomic_save(model.get_vec_normalize_env().save, run / "vecnormalize.pkl")
+    summary = json.loads((run / "run_info.json").read_text())
+    best = float(eval_cb.best_mean_reward) if eval_cb.best_mean_reward > -np.inf else None
+    if setup.resume:  # wall time over all sessions of the run
+        elapsed += float(summary.get("wall_seconds") or 0.0)
+    summary.update({"num_timesteps": int(model.num_timesteps), "wall_seconds": elapsed, "interrupted": interrupted,
+                    "stopped_early": stopped_early, "best_validation_return": best})
+    (run / "run_info.json").write_text(json.dumps(summary, indent=2))
+    return summary
+
+
 def train(
     algo: str,
+    *,
     config_path: str | Path | None = None,
     timesteps: int | None = None,
     seed: int = 0,
@@ -280,158 +466,38 @@ def train(
 ) -> dict[str, Any]:
     """Train (or resume) one agent; returns the run summary also written to ``run_info.json``.
 
-    ``hyperparameters`` (already resolved, as ``load_hyperparameters`` returns them) replace the config
-    file; ``after_eval(num_timesteps, mean_validation_return)`` runs after every validation and stops
-    training by returning False (the sweep's pruning); the summary then says ``"stopped_early": true``.
+    The phases: :func:`setup_run`, :func:`open_envs`, :func:`build_model`, :func:`learn`,
+    :func:`save_results`. ``hyperparameters`` (already resolved, as ``load_hyperparameters`` returns
+    them) replace the config file; ``after_eval(num_timesteps, mean_validation_return)`` runs after
+    every validation and stops training by returning False (the sweep's pruning); the summary then
+    says ``"stopped_early": true``.
     """
     import torch
-    from stable_baselines3.common.callbacks import CallbackList, EvalCallback
-    from stable_baselines3.common.monitor import ResultsWriter
-    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    cls = _algo_class(algo)
     torch.set_num_threads(1)  # 2 cores: one for torch, one for the env's physics kernel
-    if resume is not None:
-        run = Path(resume)
-        if not ((run / "run_info.json").exists() and (run / CHECKPOINT).exists()):
-            raise FileNotFoundError(f"--resume {run}: no checkpoint there (need run_info.json and {CHECKPOINT})")
-        try:
-            info = json.loads((run / "run_info.json").read_text())
-            missing = [k for k in ("algo", "seed", "hyperparameters") if k not in info]
-            if missing:
-                raise KeyError(", ".join(missing))
-        except (ValueError, KeyError, TypeError) as exc:
-            raise ConfigError(f"--resume {run}: run_info.json is unreadable ({type(exc).__name__}: {exc})") from None
-        if info["algo"] != algo:
-            raise ConfigError(f"--resume {run} holds a {info['algo']} run, not {algo}")
-        hp = info["hyperparameters"]
-        seed = info["seed"]
-        if timesteps is not None:  # resume towards a new total
-            hp["n_timesteps"] = int(timesteps)
-    else:
-        if hyperparameters is not None:
-            check_hyperparameters(algo, hyperparameters, "hyperparameters")
-            hp = copy.deepcopy(dict(hyperparameters))
-        else:
-            hp = load_hyperparameters(algo, config_path)
-        if timesteps is not None:
-            hp["n_timesteps"] = int(timesteps)
-        if n_envs is not None:
-            hp["n_envs"] = int(n_envs)
-        run = Path(run_dir) if run_dir else Path("runs") / f"{algo}_seed{seed}"
-        if run.exists() and any(run.iterdir()):
-            if not force:
-                raise FileExistsError(f"run folder {run} exists and is not empty; pass --force to replace it")
-            shutil.rmtree(run)
-        run.mkdir(parents=True, exist_ok=True)
-    hp = copy.deepcopy(hp)
-    n_steps_total = int(hp["n_timesteps"])
-    n = int(hp.get("n_envs", 1))
-    env_config = hp.get("env_config", {})
-    normalize_kwargs = hp.get("normalize", False)  # true, false, or VecNormalize keywords (zoo style)
-    if isinstance(normalize_kwargs, Mapping):
-        normalize = True
-        normalize_kwargs = dict(normalize_kwargs)
-    else:
-        normalize = bool(normalize_kwargs)
-        normalize_kwargs = {}
-    eval_freq = int(hp.get("eval_freq", 10000))
-    eval_episodes = int(hp.get("eval_episodes", 16))
-    checkpoint_freq = int(hp.get("checkpoint_freq", 20000))
-
-    action_low = hp.get("action_low")
+    setup = setup_run(algo, config_path=config_path, timesteps=timesteps, seed=seed, n_envs=n_envs, run_dir=run_dir,
+                      resume=resume, force=force, hyperparameters=hyperparameters)
     # Every env, monitor file and TensorBoard writer opened here is closed in the ``finally`` below, on
     # every path (done, pruned, Ctrl-C, an exception): a leaked monitor.csv handle made a later test fail.
     opened: list[Any] = []
     model = None
-    started = False  # whether learning began: a run that fails before that leaves no folder behind
+    started = False  # whether learning began: a new run that fails before that leaves no folder behind
     try:
-        train_env = VecMonitor(_make_vec(n, env_config, action_low=action_low))
-        opened.append(train_env)
-        # append to the monitor file on resume: the episodes before the interruption stay in it
-        train_env.results_writer = ResultsWriter(str(run / "monitor.csv"), header={"t_start": train_env.t_start},
-                                                 override_existing=resume is None or not (run / "monitor.csv").exists())
-        eval_env = VecMonitor(_make_vec(eval_episodes, env_config, VALIDATION_SEED, action_low))  # wrapped as train_env
-        opened.append(eval_env)
-        if normalize:
-            if resume is not None and (run / CHECKPOINT_NORMALIZE).exists():
-                train_env = _load_normalize(run / CHECKPOINT_NORMALIZE, train_env)
-            else:
-                train_env = VecNormalize(train_env, gamma=hp.get("gamma", 0.99), **normalize_kwargs)
-            eval_env = VecNormalize(eval_env, training=False, norm_reward=False)
-        train_env.seed(seed)
-
-        kwargs = {k: _schedule(v) for k, v in hp.items() if k not in PROJECT_KEYS}
-        if resume is not None:
-            model = _load_checkpoint(cls, run, train_env)
-        else:
-            try:
-                model = cls(hp.get("policy", "MlpPolicy"), train_env, seed=seed, device="cpu", verbose=verbose,
-                            tensorboard_log=str(run / "tensorboard"), **kwargs)
-            except (AssertionError, TypeError, ValueError) as exc:  # SB3 checks some values only here
-                raise ConfigError(f"{algo} rejected the hyperparameters: {exc}") from None
-            source = None if hyperparameters is not None else str(config_path or default_config_path(algo))
-            resolved = {"algo": algo, "seed": seed, "hyperparameters": hp, "config_file": source,
-                        "packages": _package_versions(),
-                        "validation": {"seed": VALIDATION_SEED, "episodes": eval_episodes}}
-            (run / "config.yml").write_text(yaml.safe_dump({ENV_ID: hp}, sort_keys=False))
-            (run / "run_info.json").write_text(json.dumps(resolved, indent=2))
-
-        checkpoint_cb, save_checkpoint = make_checkpoint_callback(run, checkpoint_freq)
-        hook = None
-        if after_eval is not None:
-            from stable_baselines3.common.callbacks import BaseCallback
-
-            class AfterEval(BaseCallback):
-                def _on_step(self) -> bool:
-                    return bool(after_eval(self.num_timesteps, float(self.parent.last_mean_reward)))
-
-            hook = AfterEval()
-        eval_cb = EvalCallback(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(1, eval_freq // n),
-                               best_model_save_path=str(run), log_path=str(run / "evaluations"), deterministic=True,
-                               callback_after_eval=hook, verbose=0)
-        if resume is not None:
-            _restore_validation_history(eval_cb, run)
-        remaining = n_steps_total - model.num_timesteps
-        start = time.perf_counter()
-        interrupted = False
+        train_env, eval_env = open_envs(setup, opened)
+        model = build_model(setup, train_env, verbose)
+        eval_cb = make_eval_callback(setup, eval_env, after_eval)
         started = True
-        try:
-            if remaining > 0:
-                model.learn(remaining, callback=CallbackList([checkpoint_cb, eval_cb]), progress_bar=progress_bar,
-                            reset_num_timesteps=resume is None, tb_log_name=algo)
-        except KeyboardInterrupt:
-            interrupted = True
-        save_checkpoint(model, run)
-        stopped_early = model.num_timesteps < n_steps_total and not interrupted
-        if not interrupted and not np.isfinite(eval_cb.best_mean_reward):  # a budget below eval_freq: validate once
-            from stable_baselines3.common.evaluation import evaluate_policy
-            from stable_baselines3.common.vec_env import sync_envs_normalization
-
-            if normalize:
-                sync_envs_normalization(train_env, eval_env)
-            eval_cb.best_mean_reward, _ = evaluate_policy(model, eval_env, n_eval_episodes=eval_episodes)
-            _atomic_save(model.save, run / "best_model.zip")
-        if not interrupted:
-            _atomic_save(model.save, run / "final_model.zip")
-            if normalize:
-                _atomic_save(model.get_vec_normalize_env().save, run / "vecnormalize.pkl")
-        elapsed = time.perf_counter() - start
-        summary = json.loads((run / "run_info.json").read_text())
-        best = float(eval_cb.best_mean_reward) if eval_cb.best_mean_reward > -np.inf else None
-        if resume is not None:  # wall time over all sessions of the run
-            elapsed += float(summary.get("wall_seconds") or 0.0)
-        summary.update({"num_timesteps": int(model.num_timesteps), "wall_seconds": elapsed, "interrupted": interrupted,
-                        "stopped_early": stopped_early, "best_validation_return": best})
-        (run / "run_info.json").write_text(json.dumps(summary, indent=2))
+        start = time.perf_counter()
+        interrupted = learn(setup, model, eval_cb, progress_bar)
+        summary = save_results(setup, model, eval_cb, train_env, eval_env, interrupted, time.perf_counter() - start)
     except BaseException:
-        if resume is None and not started:
-            shutil.rmtree(run, ignore_errors=True)
+        if not setup.resume and not started:
+            shutil.rmtree(setup.run, ignore_errors=True)
         raise
     finally:
         if model is not None and getattr(model, "_logger", None) is not None:
             model.logger.close()  # the TensorBoard event file
         for env in opened:
             env.close()
-    summary["run_dir"] = str(run)
+    summary["run_dir"] = str(setup.run)
     return summary
