@@ -1,0 +1,132 @@
+"""The benchmark's policies by name: baselines, trained run folders (with their VecNormalize
+statistics) and seed sets, each behind the baselines' ``predict``."""
+
+from __future__ import annotations
+
+import json
+import pickle
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from mr_suspension_env.vector_env import MRQuarterCarVectorEnv
+
+from .baselines import baseline_names, env_config_for, make_controller
+from .suite import EvaluationError
+
+
+class TrainedPolicy:
+    """An SB3 model from a run folder (best_model.zip, else final_model.zip) with its VecNormalize
+    observation statistics, behind the same ``predict`` as the baselines."""
+
+    damper = "mr"
+
+    def __init__(self, run_dir: Path, observation_dim: int) -> None:
+        from stable_baselines3 import PPO, SAC
+
+        self.run_dir = run_dir
+        info_path = run_dir / "run_info.json"
+        try:
+            info = json.loads(info_path.read_text())
+            algo = info["algo"]
+        except (OSError, ValueError, KeyError) as exc:
+            raise EvaluationError(f"{run_dir}: not a run folder (run_info.json unreadable: {exc})") from None
+        model_path = next((run_dir / n for n in ("best_model.zip", "final_model.zip") if (run_dir / n).exists()), None)
+        if model_path is None:
+            raise EvaluationError(f"{run_dir}: no best_model.zip or final_model.zip")
+        try:
+            self.model = {"ppo": PPO, "sac": SAC}[algo].load(model_path, device="cpu")
+        except Exception as exc:  # a corrupt zip raises many kinds of errors
+            raise EvaluationError(f"{model_path}: cannot load the model ({type(exc).__name__}: {exc})") from None
+        shape = self.model.observation_space.shape
+        if shape != (observation_dim,):
+            raise EvaluationError(f"{model_path}: trained for observations of shape {shape}, but the evaluation env "
+                                  f"gives ({observation_dim},)")
+        self.normalizer = None
+        norm = run_dir / "vecnormalize.pkl"
+        if not norm.exists():
+            norm = run_dir / "checkpoint_vecnormalize.pkl"
+        if info["hyperparameters"].get("normalize") and norm.exists():
+            try:
+                with norm.open("rb") as fh:
+                    self.normalizer = pickle.load(fh)
+            except Exception as exc:
+                raise EvaluationError(f"{norm}: cannot load the normalisation statistics ({exc})") from None
+        self.name = f"{algo}:{run_dir.name}"
+        self.observation_config: dict[str, Any] = {}
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = self.normalizer.normalize_obs(observation) if self.normalizer is not None else observation
+        return self.model.predict(obs, deterministic=True)
+
+
+@dataclass(frozen=True)
+class SeedSet:
+    """The runs of one config over several training seeds (``train.py --seeds``): one policy in the
+    report, its interval taken across the training seeds."""
+
+    members: tuple[tuple[int, TrainedPolicy], ...]
+
+
+def _seed_set(folder: Path, obs_dim: int) -> tuple[str, SeedSet] | None:
+    """(label, set) when ``folder`` holds a seed set, else None."""
+    from .multi_seed import member_dir, read_manifest
+
+    try:
+        manifest = read_manifest(folder)
+    except ValueError as exc:
+        raise EvaluationError(str(exc)) from None
+    if manifest is None:
+        return None
+    members = []
+    for seed in manifest["seeds"]:
+        run = member_dir(folder, int(seed))
+        if not any((run / n).exists() for n in ("best_model.zip", "final_model.zip")):
+            raise EvaluationError(f"seed set {folder}: seed {seed} has no trained model in {run}")
+        members.append((int(seed), TrainedPolicy(run, obs_dim)))
+    return f"{manifest['algo']}:{folder.name}", SeedSet(tuple(members))
+
+
+def newest_runs(root: Path = Path("runs")) -> list[Path]:
+    """The newest run folder of each algorithm under ``root`` that holds a model."""
+    best: dict[str, tuple[float, Path]] = {}
+    for info in root.glob("*/run_info.json"):
+        run = info.parent
+        if not any((run / n).exists() for n in ("best_model.zip", "final_model.zip")):
+            continue
+        try:
+            algo = json.loads(info.read_text())["algo"]
+        except (ValueError, KeyError):
+            continue
+        mtime = info.stat().st_mtime
+        if algo not in best or mtime > best[algo][0]:
+            best[algo] = (mtime, run)
+    return [run for _, run in sorted(best.values())]
+
+
+def resolve_policies(names: Sequence[str] | None) -> list[tuple[str, Any, dict[str, Any]]]:
+    """(label, policy, env config) for each name: a baseline name, a run folder or a seed-set folder."""
+    if not names:
+        names = [*baseline_names(), *(str(p) for p in newest_runs())]
+    repeated = sorted({n for n in names if list(names).count(n) > 1})
+    if repeated:  # two rows of one policy would be merged into one in every table
+        raise EvaluationError(f"policy given twice: {', '.join(repeated)}")
+    out = []
+    for name in names:
+        if name in baseline_names():
+            c = make_controller(name)
+            out.append((name, c, env_config_for(c)))
+        elif Path(name).is_dir():
+            obs_dim = MRQuarterCarVectorEnv(1).single_observation_space.shape[0]
+            found = _seed_set(Path(name), obs_dim)
+            if found is not None:
+                out.append((found[0], found[1], {}))
+                continue
+            p = TrainedPolicy(Path(name), obs_dim)
+            out.append((p.name, p, {}))
+        elif name.endswith(".zip") or "/" in name:
+            raise EvaluationError(f"policy {name!r}: no such run folder (give the folder that holds the model)")
+        else:
+            raise EvaluationError(f"unknown policy {name!r}; baselines: {', '.join(baseline_names())}, or a run folder")
+    return out

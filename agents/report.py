@@ -1,0 +1,121 @@
+"""The benchmark's Markdown report: means with 95 % intervals, change against passive, ranking, seed sets."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .suite import ISO_PREFIX
+
+REPORT_METRICS = (("return", "return", True), ("acc_aw", "a_w (m/s²)", False), ("acc_rms", "RMS a_B (m/s²)", False),
+                  ("sws_rms", "RMS SWS (m)", False), ("dtl_rms_ratio", "RMS DTL/load", False),
+                  ("acc_vdv", "VDV (m/s^1.75)", False))
+
+
+def _ci95(values: np.ndarray) -> float:
+    """Half-width of the 95 % t-interval of the mean (0 for one value)."""
+    from scipy import stats
+
+    if len(values) < 2:
+        return 0.0
+    spread = float(np.std(values, ddof=1))
+    if spread <= 1e-9 * max(1.0, float(np.max(np.abs(values)))):  # deterministic roads: identical episodes
+        return 0.0
+    return float(stats.t.ppf(0.975, len(values) - 1) * spread / math.sqrt(len(values)))
+
+
+def summarise(rows: list[dict[str, Any]]) -> dict[tuple[str, str], dict[str, tuple[float, float]]]:
+    """(policy, scenario) → metric → (mean, 95 % half-width). For a seed set each training seed's
+    mean over the evaluation seeds is one sample: the interval is across training seeds."""
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault((r["policy"], r["scenario"]), []).append(r)
+    out = {}
+    for key, rs in groups.items():
+        out[key] = {m: (float(np.mean(v)), _ci95(v)) for m in (m for m, _, _ in REPORT_METRICS)
+                    for v in [_samples(rs, m)]}
+    return out
+
+
+def _samples(rows: list[dict[str, Any]], metric: str) -> np.ndarray:
+    if rows[0].get("train_seed") is None:
+        return np.array([r[metric] for r in rows])
+    by_seed: dict[int, list[float]] = {}
+    for r in rows:
+        by_seed.setdefault(r["train_seed"], []).append(r[metric])
+    return np.array([np.mean(v) for v in by_seed.values()])
+
+
+def seed_set_lines(rows: list[dict[str, Any]], scenarios: list[str]) -> list[str]:
+    """The report section on seed sets: each training seed's means, then mean, standard deviation and
+    95 % interval across seeds (over the ISO scenarios when the suite has them, else all)."""
+    sets = list(dict.fromkeys(r["policy"] for r in rows if r.get("train_seed") is not None))
+    if not sets:
+        return []
+    iso = [sc for sc in scenarios if sc.startswith(ISO_PREFIX)] or scenarios
+    over = "the ISO 8608 scenarios" if iso != scenarios else "all scenarios"
+    lines = ["## Across training seeds", "", f"Each training seed's mean over {over} and the evaluation seeds; below, "
+             "the mean, standard deviation and 95 % t-interval across the training seeds.", ""]
+    for p in sets:
+        lines += [f"### {p}", "", "| training seed | " + " | ".join(label for _, label, _ in REPORT_METRICS) + " |",
+                  "|---|" + "---|" * len(REPORT_METRICS)]
+        mine = [r for r in rows if r["policy"] == p and r["scenario"] in iso]
+        seeds = sorted({r["train_seed"] for r in mine})
+        per_seed = {m: [float(np.mean([r[m] for r in mine if r["train_seed"] == s])) for s in seeds]
+                    for m, _, _ in REPORT_METRICS}
+        for i, seed in enumerate(seeds):
+            lines.append(f"| {seed} | " + " | ".join(f"{per_seed[m][i]:.4g}" for m, _, _ in REPORT_METRICS) + " |")
+        spread = []
+        for m, _, _ in REPORT_METRICS:
+            v = np.array(per_seed[m])
+            sd = float(np.std(v, ddof=1)) if len(v) > 1 else 0.0
+            spread.append(f"{np.mean(v):.4g} ± {_ci95(v):.2g} (sd {sd:.2g})")
+        lines += [f"| **mean of {len(seeds)}** | " + " | ".join(spread) + " |", ""]
+    return lines
+
+
+def write_report(rows: list[dict[str, Any]], policies: list[str], scenarios: list[str], path: Path,
+                 command: str) -> None:
+    s = summarise(rows)
+    lines = ["# MRQuarterCar-v0 benchmark", "", f"Command: `{command}`", "",
+             "Mean ± 95 % interval over the evaluation seeds (for a seed set: across its training seeds); in "
+             "brackets the change against the passive car (for the return, + is better; for the costs, − is "
+             "better); best per column in **bold** (highest return, lowest cost).", ""]
+    for sc in scenarios:
+        lines += [f"## {sc}", "", "| policy | " + " | ".join(label for _, label, _ in REPORT_METRICS) + " |",
+                  "|---|" + "---|" * len(REPORT_METRICS)]
+        best = {}
+        for m, _, higher in REPORT_METRICS:
+            vals = {p: s[(p, sc)][m][0] for p in policies}
+            best[m] = (max if higher else min)(vals, key=vals.get)
+        for p in policies:
+            cells = []
+            for m, _, _ in REPORT_METRICS:
+                mean, ci = s[(p, sc)][m]
+                cell = f"{mean:.4g} ± {ci:.2g}"
+                if "passive" in policies and p != "passive":
+                    ref = s[("passive", sc)][m][0]
+                    if ref != 0:
+                        cell += f" ({100 * (mean - ref) / abs(ref):+.0f} %)"
+                cells.append(f"**{cell}**" if best[m] == p else cell)
+            lines.append(f"| {p} | " + " | ".join(cells) + " |")
+        lines.append("")
+    lines += seed_set_lines(rows, scenarios)
+    iso = [sc for sc in scenarios if sc.startswith(ISO_PREFIX)]
+    if iso:
+        lines += ["## Ranking over the ISO 8608 scenarios", "",
+                  "Mean rank by return over the ISO scenarios (1 = best), and mean return.", "",
+                  "| rank | policy | mean rank | mean return |", "|---|---|---|---|"]
+        ranks = {p: [] for p in policies}
+        for sc in iso:
+            order = sorted(policies, key=lambda p: -s[(p, sc)]["return"][0])
+            for r, p in enumerate(order, 1):
+                ranks[p].append(r)
+        mean_return = {p: np.mean([s[(p, sc)]["return"][0] for sc in iso]) for p in policies}
+        for i, p in enumerate(sorted(policies, key=lambda p: (np.mean(ranks[p]), -mean_return[p])), 1):
+            lines.append(f"| {i} | {p} | {np.mean(ranks[p]):.2f} | {mean_return[p]:.1f} |")
+        lines.append("")
+    path.write_text("\n".join(lines))
