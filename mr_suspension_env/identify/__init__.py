@@ -1,0 +1,23 @@
+"""Identification: fit the damper models to measured (t, x, ẋ, F) records.
+
+Each model is simulated on the measured motion and the force error minimised with
+``scipy.optimize.least_squares``.
+
+Scope of this first version: the stateless models (Bingham, Herschel-Bulkley, hysteretic Bingham ±
+mass) and the Bouc-Wen family with n = 2 (Bouc-Wen ± mass, with variable damping, modified
+Bouc-Wen ± mass), whose z follows the measured stroke through the kernel's exact n = 2 Riccati map
+(the form of the paper's Table 1 fit); A is held at 1 (it only rescales z against α). Positive
+parameters are fitted in log space, f0 in units of the RMS force; a few seeded starts.
+NRMSE = RMS(F_model − F_measured) / RMS(F_measured).
+
+Modules: ``records`` (loading), ``along_record`` (a model driven by a record), ``fitting``, ``report``.
+"""
+
+from .along_record import BOUC_WEN_Z, FITTABLE, FIXED, MODIFIED, SIGNED, STATELESS, model_force, nrmse
+from .fitting import CURRENT_PARAMS, CurrentFit, FitResult, fit, fit_current_dependent
+from .records import DATA_DIR, FORCE_UNITS, UNITS, Record, load_csv, load_sine_test, shipped_records
+from .report import plot_fit, rank_models
+
+__all__ = ["BOUC_WEN_Z", "CURRENT_PARAMS", "DATA_DIR", "FITTABLE", "FIXED", "FORCE_UNITS", "MODIFIED", "SIGNED",
+           "STATELESS", "UNITS", "CurrentFit", "FitResult", "Record", "fit", "fit_current_dependent", "load_csv",
+           "load_sine_test", "model_force", "nrmse", "plot_fit", "rank_models", "shipped_records"]

@@ -1,0 +1,191 @@
+"""Fitting the section-2 models to records with ``scipy.optimize.least_squares``: parameter space,
+seeded multistart, and the current-dependent modified Bouc-Wen across records."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from ..dampers import MODELS, make_damper
+from .along_record import FITTABLE, FIXED, SIGNED, model_force, nrmse
+from .records import Record
+
+
+@dataclass(frozen=True)
+class FitResult:
+    model: object
+    params: dict[str, float]
+    nrmse: list[float]
+    records: list[str]
+    cost: float
+
+
+def _initial_guess(name: str, records: list[Record]) -> dict[str, float]:
+    """Scales from a linear Bingham-like fit F ≈ c·ẋ + Fy·sgn ẋ + k·x + f0 over all records."""
+    x = np.concatenate([r.x for r in records])
+    v = np.concatenate([r.v for r in records])
+    f = np.concatenate([r.force for r in records])
+    design = np.stack([v, np.sign(v), x, np.ones_like(v)], axis=1)
+    c, fy, k, f0 = np.linalg.lstsq(design, f, rcond=None)[0]
+    c, fy, k = max(abs(c), 1.0), max(abs(fy), 1.0), max(abs(k), 1.0)
+    x_amp = float(np.max(np.abs(x)))
+    z_max = 0.05 * x_amp  # yield after about 5 % of the stroke amplitude
+    bpg = FIXED["A"] / z_max**2  # β + γ giving that z_max with A = 1
+    guess = {
+        "bingham": {"c0": c, "Fy": fy, "f0": f0},
+        "herschel_bulkley": {"k": c, "Fy": fy, "f0": f0, "M": 1.0},
+        "hysteretic_bingham": {
+            "c0": c,
+            "k0": k,
+            "Fy": fy,
+            "f0": f0,
+            "lambda1": 1.0,
+            "lambda2": 10.0 / max(float(np.max(np.abs(v))), 1e-6),
+        },
+        "bouc_wen": {"c0": c, "k0": k, "alpha": fy / z_max, "gamma": 0.5 * bpg, "beta": 0.5 * bpg, "f0": f0},
+        "bouc_wen_variable_damping": {
+            "a1": c,
+            "k": k,
+            "alpha": fy / z_max,
+            "gamma": 0.5 * bpg,
+            "beta": 0.5 * bpg,
+            "f0": f0,
+            "a2": 1.0,
+            "m": 1.0,
+            "p1": 0.5,
+        },
+        "modified_bouc_wen": {
+            "c0": c,
+            "k0": k,
+            "alpha": fy / z_max,
+            "gamma": 0.5 * bpg,
+            "beta": 0.5 * bpg,
+            "f0": f0,
+            "k1": k,
+            "c1": 20.0 * c,
+        },
+    }
+    base = name.replace("_mass", "") if name != "bouc_wen_variable_damping" else name
+    g = dict(guess[base])
+    if name.endswith("_mass"):
+        g["m"] = 1.0
+    return g
+
+
+class _Parameters:
+    """Fitted parameters as one vector: positive ones as logarithms, the signed (f0) in RMS-force units.
+
+    Bounds: e^±12 (≈1.6e5×) around each scale guess, |f0| within 10 RMS forces — wide, and no overflow.
+    """
+
+    def __init__(self, guess: dict[str, float], f_scale: float) -> None:
+        self.keys = list(guess)
+        self.f_scale = f_scale
+        self.signed = np.array([k in SIGNED for k in self.keys])
+        self.theta0 = np.array([guess[k] / f_scale if k in SIGNED else math.log(guess[k]) for k in self.keys])
+        self.lower = np.where(self.signed, -10.0, self.theta0 - 12.0)
+        self.upper = np.where(self.signed, 10.0, self.theta0 + 12.0)
+
+    def unpack(self, theta: np.ndarray) -> dict[str, float]:
+        return {k: (th * self.f_scale if k in SIGNED else math.exp(th)) for k, th in zip(self.keys, theta, strict=True)}
+
+    def solve(self, residual, seed: int, starts: int, max_nfev: int):
+        """The best of ``starts`` least-squares runs: the guess, then seeded log-normal perturbations."""
+        rng = np.random.default_rng(seed)
+        best = None
+        for s in range(starts):
+            jitter = np.where(self.signed, 0.1, 1.0) * rng.normal(size=self.theta0.size)
+            start = self.theta0 if s == 0 else np.clip(self.theta0 + jitter, self.lower + 1e-9, self.upper - 1e-9)
+            sol = least_squares(residual, start, bounds=(self.lower, self.upper), method="trf", x_scale="jac",
+                                max_nfev=max_nfev)
+            if best is None or sol.cost < best.cost:
+                best = sol
+        return best
+
+
+def _capped(res: np.ndarray) -> np.ndarray:
+    """A wild trial point (a force 10⁶ RMS forces off, or non-finite) only has to be rejected; capping keeps
+    the optimiser's sum of squares from overflowing."""
+    return np.clip(np.where(np.isfinite(res), res, 1e6), -1e6, 1e6)
+
+
+def fit(name: str, records: list[Record], seed: int = 0, starts: int = 3, max_nfev: int = 400) -> FitResult:
+    """Least-squares fit of model ``name`` to ``records`` (all at one coil current)."""
+    if name not in MODELS:
+        raise ValueError(f"unknown damper model {name!r}; choose one of {', '.join(MODELS)}")
+    if name not in FITTABLE:
+        raise ValueError(f"fitting supports {', '.join(FITTABLE)}; {name!r} is not fitted yet")
+    if not records:
+        raise ValueError("fit needs at least one record")
+    g = _initial_guess(name, records)
+    f_scale = float(np.sqrt(np.mean(np.concatenate([r.force for r in records]) ** 2)))
+    space = _Parameters(g, f_scale)
+    fixed = {k: v for k, v in FIXED.items() if k in {f.name for f in MODELS[name].__dataclass_fields__.values()}}
+    template = make_damper(name, **{**g, **fixed})
+    weights = [1.0 / math.sqrt(r.force.size) for r in records]  # each record counts equally
+
+    def residual(theta):
+        try:
+            model = replace(template, **space.unpack(theta))
+        except ValueError:
+            return np.full(sum(r.force.size for r in records), 1e3)
+        parts = [w * (model_force(model, r) - r.force) / f_scale for w, r in zip(weights, records, strict=True)]
+        return _capped(np.concatenate(parts))
+
+    best = space.solve(residual, seed, starts, max_nfev)
+    params = space.unpack(best.x)
+    model = replace(template, **params)
+    return FitResult(model, params, nrmse(model, records), [r.name for r in records], float(best.cost))
+
+
+CURRENT_PARAMS = ("c0a", "c0b", "c1a", "c1b", "alpha_a", "alpha_b", "k0", "k1", "beta", "gamma", "f0")
+
+
+@dataclass(frozen=True)
+class CurrentFit:
+    params: dict[str, float]
+    nrmse: dict[str, float]  # record name → NRMSE
+
+    def model_at(self, current: float):
+        """The modified Bouc-Wen model at a coil current (A)."""
+        p = self.params
+        return make_damper("modified_bouc_wen", c0=p["c0a"] + p["c0b"] * current, c1=p["c1a"] + p["c1b"] * current,
+                           alpha=p["alpha_a"] + p["alpha_b"] * current, k0=p["k0"], k1=p["k1"], beta=p["beta"],
+                           gamma=p["gamma"], f0=p["f0"], A=FIXED["A"], n=FIXED["n"])
+
+
+def fit_current_dependent(records: list[Record], seed: int = 0, starts: int = 2, max_nfev: int = 300) -> CurrentFit:
+    """One modified Bouc-Wen model for records at several coil currents: α, c0, c1 affine in the current
+    (eqs. 14–16, the current standing in for the voltage), the other parameters shared."""
+    if any(r.current is None for r in records):
+        raise ValueError("every record needs its coil current (shipped file names carry it)")
+    if len({r.current for r in records}) < 2:
+        raise ValueError("a current-dependent fit needs records at two or more currents")
+    lo, hi = min(records, key=lambda r: r.current), max(records, key=lambda r: r.current)
+    g_lo = _initial_guess("modified_bouc_wen", [lo])
+    g_hi = _initial_guess("modified_bouc_wen", [hi])
+    span = hi.current - lo.current
+    g = {"k0": g_hi["k0"], "k1": g_hi["k1"], "beta": g_hi["beta"], "gamma": g_hi["gamma"], "f0": g_hi["f0"]}
+    for name, key in (("c0", "c0"), ("c1", "c1"), ("alpha", "alpha")):
+        slope = max((g_hi[key] - g_lo[key]) / span, 1e-3 * g_hi[key])
+        g[f"{name}a" if name != "alpha" else "alpha_a"] = max(g_lo[key] - slope * lo.current, 1e-3 * g_hi[key])
+        g[f"{name}b" if name != "alpha" else "alpha_b"] = slope
+    f_scale = float(np.sqrt(np.mean(np.concatenate([r.force for r in records]) ** 2)))
+    space = _Parameters({k: g[k] for k in CURRENT_PARAMS}, f_scale)
+
+    def residual(theta):
+        cf = CurrentFit(space.unpack(theta), {})
+        parts = []
+        for r in records:
+            try:
+                f = model_force(cf.model_at(r.current), r)
+            except ValueError:
+                f = np.full(r.force.size, np.nan)
+            parts.append((f - r.force) / (f_scale * math.sqrt(r.force.size)))
+        return _capped(np.concatenate(parts))
+
+    cf = CurrentFit(space.unpack(space.solve(residual, seed, starts, max_nfev).x), {})
+    return CurrentFit(cf.params, {r.name: nrmse(cf.model_at(r.current), [r])[0] for r in records})
