@@ -258,6 +258,7 @@ def cmd_fit(args: argparse.Namespace) -> int:
 
     outputs = _outputs(args, "out", "plot")
     records = _records(args.data, args.x_unit, args.force_unit)
+    currents = {r.current for r in records}
     if args.current_dependent:
         if args.model != "modified_bouc_wen":
             raise CLIError("--current-dependent fits the modified_bouc_wen model (eqs. 14–16)")
@@ -266,22 +267,54 @@ def cmd_fit(args: argparse.Namespace) -> int:
             print(f"{args.model} (current-dependent) on {name}: NRMSE {e:.4f}")
         print(json.dumps(cf.params, indent=1))
         if args.out:
-            record = {"model": "modified_bouc_wen", "current_dependent": True, "params": cf.params,
-                      "nrmse": cf.nrmse, "seed": args.seed}
-            Path(args.out).write_text(json.dumps(record, indent=1))
-            print(f"wrote {args.out}")
+            Path(args.out).write_text(json.dumps(identify.fit_to_json(cf, data=args.data, seed=args.seed), indent=1))
+        _report(outputs)
         return 0
+    if len(currents) > 1:
+        ordered = sorted(currents, key=lambda c: (c is None, c or 0.0))
+        shown = ", ".join("unknown" if c is None else f"{c:g} A" for c in ordered)
+        raise CLIError(f"--data mixes coil currents ({shown}); fit one current at a time, or pass "
+                       "--current-dependent (modified_bouc_wen)")
     result = identify.fit(args.model, records, seed=args.seed)
     for name, e in zip(result.records, result.nrmse, strict=True):
         print(f"{args.model} on {name}: NRMSE {e:.4f}")
     print(json.dumps(result.params, indent=1))
-    if args.out:
-        Path(args.out).write_text(json.dumps({"model": args.model, "params": result.params, "records": result.records,
-                                              "nrmse": result.nrmse, "seed": args.seed}, indent=1))
+    if args.out:  # every parameter, fixed ones too: make_damper(model, **params) rebuilds the fit exactly
+        Path(args.out).write_text(json.dumps(identify.fit_to_json(result, data=args.data, seed=args.seed), indent=1))
     if args.plot:
         identify.plot_fit(result.model, records, args.plot, f"{args.model} fitted (NRMSE {np.mean(result.nrmse):.3f})")
-    for p in outputs:
-        print(f"wrote {p}")
+    _report(outputs)
+    return 0
+
+
+def cmd_predict(args: argparse.Namespace) -> int:
+    import csv
+
+    from . import identify
+
+    outputs = _outputs(args, "out", "plot", csv="out")
+    saved = identify.load_fit(args.params)
+    if args.current is not None and not saved.current_dependent:
+        raise CLIError(f"--current: {args.params} is a fit at one current; --current is for a current-dependent fit")
+    records = _records(args.data, args.x_unit, args.force_unit)
+    predictions = [identify.predict(saved, r, args.current) for r in records]
+    log = sys.stderr if STDOUT in outputs else sys.stdout
+    for p in predictions:
+        print(f"{saved.model_name} on {p.record}: NRMSE {p.nrmse:.4f}", file=log)
+    print(f"mean NRMSE over {len(predictions)} record(s): {np.mean([p.nrmse for p in predictions]):.4f}", file=log)
+    if args.out:
+        with open_output(args.out) as fh:
+            w = csv.writer(fh)
+            w.writerow(("record", "t", "x", "v", "force_measured", "force_predicted"))
+            for r, p in zip(records, predictions, strict=True):
+                w.writerows((r.name, *(f"{v:.10g}" for v in row))
+                            for row in zip(r.t, r.x, r.v, r.force, p.force, strict=True))
+    if args.plot:
+        if saved.current_dependent:
+            raise CLIError("--plot draws a single-current fit; plot a current-dependent fit's records one current "
+                           "at a time with --current")
+        identify.plot_fit(saved.model(), records, args.plot, f"{saved.model_name} predicting {len(records)} record(s)")
+    _report(outputs)
     return 0
 
 
@@ -417,10 +450,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--current-dependent", action="store_true",
                    help="modified_bouc_wen only: α, c0, c1 affine in the coil current across the records")
-    p.add_argument("--out", help="JSON file of the fitted parameters")
+    p.add_argument("--out", help="JSON of the fit: every parameter (fixed ones too), the data, the version; "
+                   "reloads with `predict --params`")
     p.add_argument("--plot", help="PNG overlay of measured and predicted loops")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.set_defaults(func=cmd_fit)
+
+    p = sub.add_parser("predict", help="predict measured records with a saved fit (fit --out), and its NRMSE")
+    p.add_argument("--params", required=True, help="fit JSON written by `mr-suspension fit --out`")
+    p.add_argument("--data", nargs="+", required=True, help="shipped-format .txt files or CSVs (t, x, v, force)")
+    p.add_argument("--current", type=float, help="coil current, A, for a current-dependent fit (default: the "
+                   "record's, from its file name)")
+    p.add_argument("--x-unit", default="m", help="CSV displacement/velocity unit: m, cm or mm (default m)")
+    p.add_argument("--force-unit", default="N", help="CSV force unit: N or kN (default N)")
+    p.add_argument("--out", help="CSV of measured and predicted force per sample ('-': standard output)")
+    p.add_argument("--plot", help="PNG of measured and predicted loops")
+    p.add_argument("--force", action="store_true", help="overwrite existing output files")
+    p.set_defaults(func=cmd_predict)
 
     p = sub.add_parser("rank-models", help="fit every model to the same records and rank them")
     p.add_argument("--data", required=True, help="folder of shipped-format .txt records")

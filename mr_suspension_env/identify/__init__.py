@@ -10,14 +10,42 @@ Bouc-Wen ± mass), whose z follows the measured stroke through the kernel's exac
 parameters are fitted in log space, f0 in units of the RMS force; a few seeded starts.
 NRMSE = RMS(F_model − F_measured) / RMS(F_measured).
 
-Modules: ``records`` (loading), ``along_record`` (a model driven by a record), ``fitting``, ``report``.
+Modules: ``records`` (loading), ``along_record`` (a model driven by a record), ``fitting``, ``report``,
+``saved`` (a fit on disk and predictions from it).
 """
 
 from .along_record import BOUC_WEN_Z, FITTABLE, FIXED, MODIFIED, SIGNED, STATELESS, model_force, nrmse
 from .fitting import CURRENT_PARAMS, CurrentFit, FitResult, fit, fit_current_dependent
 from .records import DATA_DIR, FORCE_UNITS, UNITS, Record, load_csv, load_sine_test, shipped_records
 from .report import plot_fit, rank_models
+from .saved import Prediction, SavedFit, fit_to_json, load_fit, predict
 
-__all__ = ["BOUC_WEN_Z", "CURRENT_PARAMS", "DATA_DIR", "FITTABLE", "FIXED", "FORCE_UNITS", "MODIFIED", "SIGNED",
-           "STATELESS", "UNITS", "CurrentFit", "FitResult", "Record", "fit", "fit_current_dependent", "load_csv",
-           "load_sine_test", "model_force", "nrmse", "plot_fit", "rank_models", "shipped_records"]
+__all__ = [
+           "BOUC_WEN_Z",
+           "CURRENT_PARAMS",
+           "DATA_DIR",
+           "FITTABLE",
+           "FIXED",
+           "FORCE_UNITS",
+           "MODIFIED",
+           "SIGNED",
+           "STATELESS",
+           "UNITS",
+           "CurrentFit",
+           "FitResult",
+           "Prediction",
+           "Record",
+           "SavedFit",
+           "fit",
+           "fit_current_dependent",
+           "fit_to_json",
+           "load_csv",
+           "load_fit",
+           "load_sine_test",
+           "model_force",
+           "nrmse",
+           "plot_fit",
+           "predict",
+           "rank_models",
+           "shipped_records",
+]

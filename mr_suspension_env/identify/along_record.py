@@ -72,6 +72,9 @@ def model_force(model, rec: Record) -> np.ndarray:
     name = model.name
     if name in STATELESS:
         return np.asarray(model.force(rec.x, rec.v, rec.a, None), dtype=float)
+    if model.n != 2.0:  # never silently change the model: the exact stroke map is the n = 2 solution
+        raise ValueError(f"{name} with n = {model.n!r}: forces along a record are computed with the exact n = 2 "
+                         "stroke map only (fits use n = 2); simulate other n with mr_suspension_env.dampers.loops")
     p = _riccati_params(model.A, model.beta, model.gamma)
     if name in BOUC_WEN_Z:
         z = _z_along_stroke(rec.x, p)

@@ -1,0 +1,115 @@
+"""A fit on disk and back: every parameter the model needs (fixed ones too, with which were fitted),
+the model, the data it was fitted on and the package version; reloaded exactly, and predictions."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..dampers import make_damper
+from .along_record import FITTABLE, FIXED, model_force
+from .fitting import CURRENT_PARAMS, CurrentFit, FitResult
+from .records import Record
+
+FORMAT = 1  # version of the JSON layout below
+
+
+def _version() -> str:
+    from .. import __version__
+
+    return __version__
+
+
+def fit_to_json(fit: FitResult | CurrentFit, *, data: Sequence[str | Path] = (), seed: int | None = None) -> dict:
+    """The JSON record of a fit. ``make_damper(j["model"], **j["params"])`` rebuilds a single-current fit
+    exactly; a current-dependent one is rebuilt at a current by :func:`load_fit`."""
+    common = {"format": FORMAT, "package_version": _version(), "data": [str(p) for p in data], "seed": seed}
+    if isinstance(fit, CurrentFit):
+        return {**common, "model": "modified_bouc_wen", "current_dependent": True, "params": dict(fit.params),
+                "fixed": dict(FIXED), "fitted": list(CURRENT_PARAMS), "nrmse": dict(fit.nrmse),
+                "records": list(fit.nrmse)}
+    model = fit.model
+    params = {f.name: float(getattr(model, f.name)) for f in fields(model)}  # type: ignore[arg-type]
+    return {**common, "model": model.name, "current_dependent": False, "params": params,
+            "fitted": sorted(fit.params), "fixed": {k: v for k, v in params.items() if k not in fit.params},
+            "nrmse": dict(zip(fit.records, fit.nrmse, strict=True)), "records": list(fit.records)}
+
+
+@dataclass(frozen=True)
+class SavedFit:
+    """A fit as read back: the model for a record (at its coil current, for a current-dependent fit)."""
+
+    model_name: str
+    params: dict[str, float]
+    current_dependent: bool
+    source: str
+
+    def model(self, current: float | None = None):
+        if not self.current_dependent:
+            return make_damper(self.model_name, **self.params)
+        if current is None:
+            raise ValueError(f"{self.source}: a current-dependent fit needs the coil current (--current, or a "
+                             "record whose file name carries it)")
+        return CurrentFit({k: self.params[k] for k in CURRENT_PARAMS}, {}).model_at(float(current))
+
+
+def load_fit(fit: str | Path | Mapping[str, Any]) -> SavedFit:
+    """A fit JSON (a path or the parsed mapping), checked: format, model, every parameter present."""
+    source = str(fit) if not isinstance(fit, Mapping) else "fit"
+    if not isinstance(fit, Mapping):
+        try:
+            fit = json.loads(Path(fit).read_text())
+        except (OSError, ValueError) as exc:
+            raise ValueError(f"{source}: not a readable fit JSON ({exc})") from None
+    if not isinstance(fit, Mapping) or fit.get("format") != FORMAT:
+        found, version = (fit.get("format"), fit.get("package_version")) if isinstance(fit, Mapping) else (None, None)
+        raise ValueError(f"{source}: not a fit of format {FORMAT} (written by `mr-suspension fit --out`; found "
+                         f"format {found!r}, package {version!r})")
+    name, params = fit.get("model"), fit.get("params")
+    if name not in FITTABLE:
+        raise ValueError(f"{source}: model {name!r} is not one this package fits ({', '.join(FITTABLE)})")
+    if not isinstance(params, Mapping) or not all(isinstance(v, (int, float)) for v in params.values()):
+        raise ValueError(f"{source}: 'params' must map parameter names to numbers")
+    saved = SavedFit(str(name), {k: float(v) for k, v in params.items()}, bool(fit.get("current_dependent")), source)
+    if saved.current_dependent:
+        missing = [k for k in CURRENT_PARAMS if k not in saved.params]
+        if name != "modified_bouc_wen" or missing:
+            raise ValueError(f"{source}: a current-dependent fit is a modified_bouc_wen with {list(CURRENT_PARAMS)}; "
+                             f"missing {missing}")
+        saved.model(0.0)
+    else:
+        model = saved.model()  # unknown or missing fields fail here, naming them
+        expected = {f.name for f in fields(model)}  # type: ignore[arg-type]
+        if set(saved.params) != expected:
+            raise ValueError(f"{source}: params must give every field of {name}: missing "
+                             f"{sorted(expected - set(saved.params))}")
+    return saved
+
+
+@dataclass(frozen=True)
+class Prediction:
+    record: str
+    force: np.ndarray  # N, the model's force along the record's measured motion
+    nrmse: float
+
+
+def predict(fit: SavedFit | FitResult | CurrentFit | str | Path | Mapping[str, Any], record: Record,
+            current: float | None = None) -> Prediction:
+    """The fitted model's force on a record it may not have seen, and its NRMSE against the measured force.
+    ``current`` (A) overrides the record's for a current-dependent fit."""
+    if isinstance(fit, FitResult):
+        model = fit.model
+    elif isinstance(fit, CurrentFit):
+        model = SavedFit("modified_bouc_wen", dict(fit.params), True, "fit").model(
+            current if current is not None else record.current)
+    else:
+        saved = fit if isinstance(fit, SavedFit) else load_fit(fit)
+        model = saved.model(current if current is not None else record.current)
+    force = model_force(model, record)
+    error = float(np.sqrt(np.mean((force - record.force) ** 2)) / np.sqrt(np.mean(record.force**2)))
+    return Prediction(record.name, force, error)

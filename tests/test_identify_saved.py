@@ -1,0 +1,84 @@
+"""A saved fit reloads exactly, predicts records it was not fitted on, and refuses what it cannot do."""
+
+import json
+
+import numpy as np
+import pytest
+
+from mr_suspension_env import cli
+from mr_suspension_env.dampers import make_damper
+from mr_suspension_env.identify import (
+    DATA_DIR,
+    fit,
+    fit_current_dependent,
+    fit_to_json,
+    load_fit,
+    load_sine_test,
+    model_force,
+    predict,
+)
+
+
+@pytest.fixture(scope="module")
+def one_fit():
+    rec = load_sine_test(DATA_DIR / "10mm1Hz1A.txt")
+    return rec, fit("modified_bouc_wen", [rec], seed=0, starts=1, max_nfev=60)
+
+
+def test_the_json_rebuilds_the_fitted_model_exactly(one_fit):
+    rec, result = one_fit
+    j = json.loads(json.dumps(fit_to_json(result, data=["10mm1Hz1A.txt"], seed=0)))
+    assert j["params"]["A"] == 1.0 and j["params"]["n"] == 2.0  # the fixed ones are there
+    assert set(j["fitted"]) == set(result.params) and set(j["fixed"]) == {"A", "n"}
+    assert j["model"] == "modified_bouc_wen" and j["data"] == ["10mm1Hz1A.txt"] and j["package_version"]
+    rebuilt = make_damper(j["model"], **j["params"])
+    assert np.array_equal(model_force(rebuilt, rec), model_force(result.model, rec))
+    assert predict(j, rec).nrmse == result.nrmse[0]
+
+
+def test_a_fit_predicts_another_motion_of_the_same_damper(one_fit):
+    _, result = one_fit
+    other = load_sine_test(DATA_DIR / "5mm3Hz1A.txt")
+    p = predict(fit_to_json(result), other)
+    assert p.force.shape == other.force.shape and 0.0 < p.nrmse < 0.5  # a real prediction, not a copy
+
+
+def test_a_model_with_another_n_is_refused_not_changed():
+    rec = load_sine_test(DATA_DIR / "10mm1Hz1A.txt")
+    with pytest.raises(ValueError, match=r"n = 6\.69"):
+        model_force(make_damper("modified_bouc_wen", n=6.69), rec)
+
+
+@pytest.mark.parametrize(("change", "match"), [({"format": 0}, "format"), ({"model": "magic"}, "magic"),
+                                               ({"params": {"c0": 1.0}}, "missing"),
+                                               ({"params": {"c0": "x"}}, "numbers")])  # fmt: skip
+def test_a_bad_fit_json_is_named(one_fit, change, match):
+    with pytest.raises(ValueError, match=match):
+        load_fit({**fit_to_json(one_fit[1]), **change})
+
+
+def test_a_current_dependent_fit_predicts_at_the_records_current():
+    recs = [load_sine_test(DATA_DIR / f"10mm1Hz{c}A.txt") for c in ("0", "1")]
+    cf = fit_current_dependent(recs, seed=0, starts=1, max_nfev=20)
+    j = json.loads(json.dumps(fit_to_json(cf)))
+    for r in recs:
+        assert predict(j, r).nrmse == pytest.approx(cf.nrmse[r.name], rel=1e-12)
+    with pytest.raises(ValueError, match="coil current"):
+        load_fit(j).model(None)
+
+
+def test_predict_command_prints_nrmse_and_writes_the_prediction(one_fit, tmp_path, capsys):
+    (tmp_path / "fit.json").write_text(json.dumps(fit_to_json(one_fit[1])))
+    data = [str(DATA_DIR / "10mm1Hz1A.txt"), str(DATA_DIR / "5mm3Hz1A.txt")]
+    assert cli.main(["predict", "--params", str(tmp_path / "fit.json"), "--data", *data,
+                     "--out", str(tmp_path / "pred.csv")]) == 0  # fmt: skip
+    out = capsys.readouterr().out
+    assert "on 10mm1Hz1A: NRMSE" in out and "on 5mm3Hz1A: NRMSE" in out and "mean NRMSE over 2 record(s)" in out
+    header = (tmp_path / "pred.csv").read_text().splitlines()[0]
+    assert header == "record,t,x,v,force_measured,force_predicted"
+
+
+def test_fit_refuses_mixed_currents_without_current_dependent(capsys):
+    data = [str(DATA_DIR / "10mm1Hz1A.txt"), str(DATA_DIR / "10mm1Hz0A.txt")]
+    assert cli.main(["fit", "--model", "bingham", "--data", *data]) == 2
+    assert "mixes coil currents (0 A, 1 A)" in capsys.readouterr().err
