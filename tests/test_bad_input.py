@@ -154,6 +154,9 @@ BAD_COMMANDS = [
     ["fit", "--model", "bingham", "--data", "{tmp}/empty.csv"],
     ["rank-models", "--data", "{tmp}/none", "--out", "{tmp}/rank"],
     ["tune-baselines", "--episodes", "0", "--out", "{tmp}/b.yml"],
+    ["predict", "--params", "{tmp}/taken.csv", "--data", "{data}/10mm1Hz1A.txt"],
+    ["predict", "--params", "{tmp}/none.json", "--data", "{data}/10mm1Hz1A.txt"],
+    ["fit", "--model", "bingham", "--data", "{data}/10mm1Hz1A.txt", "{data}/10mm1Hz0A.txt"],
 ]
 
 
@@ -163,7 +166,9 @@ def test_a_user_mistake_gives_one_line_and_exit_2(argv, tmp_path, capsys):
     (tmp_path / "empty.csv").write_text("t,x,v,force\n")
     (tmp_path / "full").mkdir()
     (tmp_path / "full" / "keep.png").write_text("precious")
-    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    from mr_suspension_env.identify import DATA_DIR
+
+    argv = [a.replace("{tmp}", str(tmp_path)).replace("{data}", str(DATA_DIR)) for a in argv]
     assert cli.main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("mr-suspension: error:"), err
