@@ -10,6 +10,7 @@ import copy
 import math
 from collections.abc import Mapping
 from dataclasses import fields
+from pathlib import Path
 from typing import Any
 
 from .checks import finite_number
@@ -65,7 +66,7 @@ def default_config() -> dict[str, Any]:
         "initial_voltage": 0.0,  # V, command the damper starts at rheological equilibrium with
         "terminate_on_bump_stop": False,  # end the episode when |SWS| exceeds reward.sws_limit
         "vehicle": {},  # overrides of VehicleParams fields
-        "mr_damper": {},  # overrides of MRDamperParams fields
+        "mr_damper": {},  # overrides of MRDamperParams fields, or "measured" / a current-dependent fit JSON
         "passive_damper": {},  # overrides of PassiveDamperParams fields
     }
 
@@ -91,6 +92,15 @@ def _merge_into(target: dict[str, Any], overrides: Mapping[str, Any], prefix: st
         if key not in target:
             known = ", ".join(sorted(target))
             raise ValueError(f"config key {path!r} is unknown; known keys here: {known}")
+        if key == "mr_damper" and isinstance(value, (str, Path)):  # a fitted damper: "measured" or a fit JSON
+            from .identify import mr_damper_params
+
+            try:
+                value = mr_damper_params(value)
+            except ValueError as exc:
+                raise ValueError(f"config {path!r}: {exc}") from None
+            target[key] = dict(value)  # the whole damper, not overrides of Table 1
+            continue
         if key in _PARAM_SECTIONS:
             names = {f.name for f in fields(_PARAM_SECTIONS[key])}
             if not isinstance(value, Mapping):

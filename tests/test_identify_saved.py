@@ -82,3 +82,38 @@ def test_fit_refuses_mixed_currents_without_current_dependent(capsys):
     data = [str(DATA_DIR / "10mm1Hz1A.txt"), str(DATA_DIR / "10mm1Hz0A.txt")]
     assert cli.main(["fit", "--model", "bingham", "--data", *data]) == 2
     assert "mixes coil currents (0 A, 1 A)" in capsys.readouterr().err
+
+
+def test_the_measured_damper_drives_the_car_and_the_env():
+    import gymnasium as gym
+
+    from mr_suspension_env.identify import MEASURED_FIT, mr_damper_params
+
+    params = mr_damper_params("measured")
+    saved = json.loads(MEASURED_FIT.read_text())
+    assert params["c1b"] == saved["params"]["c1b"] and (params["v_min"], params["v_max"]) == (0.0, 1.0)
+    env = gym.make("MRQuarterCar-v0", config={"mr_damper": "measured"})
+    assert env.action_space.high[0] == 1.0  # the command is the coil current, over the fitted range
+    env.reset(seed=0, options={"road": "paper-step"})
+    forces = []
+    for k in range(200):
+        obs, reward, *_, info = env.step(np.array([1.0 if k % 20 < 10 else 0.0], np.float32))
+        assert np.isfinite(obs).all() and np.isfinite(reward)
+        forces.append(info["damper_force"])
+    assert np.ptp(forces) > 10.0  # the damper works on the car
+
+
+def test_the_shipped_measured_fit_reproduces_its_own_record():
+    from mr_suspension_env.identify import MEASURED_FIT
+
+    saved = json.loads(MEASURED_FIT.read_text())
+    rec = load_sine_test(DATA_DIR / "10mm1Hz1A.txt")
+    assert predict(saved, rec).nrmse == pytest.approx(saved["nrmse"]["10mm1Hz1A"], rel=1e-9)
+
+
+def test_a_single_current_fit_cannot_be_the_cars_damper(one_fit, tmp_path):
+    import gymnasium as gym
+
+    (tmp_path / "one.json").write_text(json.dumps(fit_to_json(one_fit[1])))
+    with pytest.raises(ValueError, match="current-dependent fit"):
+        gym.make("MRQuarterCar-v0", config={"mr_damper": str(tmp_path / "one.json")})

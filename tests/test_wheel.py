@@ -21,6 +21,8 @@ import mr_suspension_env, agents
 from agents.baselines import make_controller
 from agents.evaluation import load_suite
 from agents.training import load_hyperparameters
+from mr_suspension_env.identify import MEASURED_FIT
+assert MEASURED_FIT.is_file(), MEASURED_FIT
 print(json.dumps({"package": mr_suspension_env.__file__, "agents": agents.__file__,
                   "hybrid": make_controller("hybrid").values, "ppo": load_hyperparameters("ppo"),
                   "scenarios": sorted(load_suite().scenarios)}, default=str))

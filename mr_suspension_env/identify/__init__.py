@@ -18,7 +18,7 @@ from .along_record import BOUC_WEN_Z, FITTABLE, FIXED, MODIFIED, SIGNED, STATELE
 from .fitting import CURRENT_PARAMS, CurrentFit, FitResult, fit, fit_current_dependent
 from .records import DATA_DIR, FORCE_UNITS, UNITS, Record, load_csv, load_sine_test, shipped_records
 from .report import plot_fit, rank_models
-from .saved import Prediction, SavedFit, fit_to_json, load_fit, predict
+from .saved import MEASURED_FIT, Prediction, SavedFit, fit_to_json, load_fit, mr_damper_params, predict
 
 __all__ = [
            "BOUC_WEN_Z",
@@ -27,6 +27,7 @@ __all__ = [
            "FITTABLE",
            "FIXED",
            "FORCE_UNITS",
+           "MEASURED_FIT",
            "MODIFIED",
            "SIGNED",
            "STATELESS",
@@ -43,6 +44,7 @@ __all__ = [
            "load_fit",
            "load_sine_test",
            "model_force",
+           "mr_damper_params",
            "nrmse",
            "plot_fit",
            "predict",

@@ -4,7 +4,7 @@ seeded multistart, and the current-dependent modified Bouc-Wen across records.""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -148,6 +148,7 @@ CURRENT_PARAMS = ("c0a", "c0b", "c1a", "c1b", "alpha_a", "alpha_b", "k0", "k1", 
 class CurrentFit:
     params: dict[str, float]
     nrmse: dict[str, float]  # record name → NRMSE
+    currents: dict[str, float] = field(default_factory=dict)  # record name → coil current, A
 
     def model_at(self, current: float):
         """The modified Bouc-Wen model at a coil current (A)."""
@@ -188,4 +189,5 @@ def fit_current_dependent(records: list[Record], seed: int = 0, starts: int = 2,
         return _capped(np.concatenate(parts))
 
     cf = CurrentFit(space.unpack(space.solve(residual, seed, starts, max_nfev).x), {})
-    return CurrentFit(cf.params, {r.name: nrmse(cf.model_at(r.current), [r])[0] for r in records})
+    return CurrentFit(cf.params, {r.name: nrmse(cf.model_at(r.current), [r])[0] for r in records},
+                      {r.name: float(r.current) for r in records})

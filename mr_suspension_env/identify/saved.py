@@ -32,7 +32,7 @@ def fit_to_json(fit: FitResult | CurrentFit, *, data: Sequence[str | Path] = (),
     if isinstance(fit, CurrentFit):
         return {**common, "model": "modified_bouc_wen", "current_dependent": True, "params": dict(fit.params),
                 "fixed": dict(FIXED), "fitted": list(CURRENT_PARAMS), "nrmse": dict(fit.nrmse),
-                "records": list(fit.nrmse)}
+                "records": list(fit.nrmse), "currents": sorted(set(fit.currents.values()))}
     model = fit.model
     params = {f.name: float(getattr(model, f.name)) for f in fields(model)}  # type: ignore[arg-type]
     return {**common, "model": model.name, "current_dependent": False, "params": params,
@@ -61,11 +61,7 @@ class SavedFit:
 def load_fit(fit: str | Path | Mapping[str, Any]) -> SavedFit:
     """A fit JSON (a path or the parsed mapping), checked: format, model, every parameter present."""
     source = str(fit) if not isinstance(fit, Mapping) else "fit"
-    if not isinstance(fit, Mapping):
-        try:
-            fit = json.loads(Path(fit).read_text())
-        except (OSError, ValueError) as exc:
-            raise ValueError(f"{source}: not a readable fit JSON ({exc})") from None
+    fit = load_fit_json(fit)
     if not isinstance(fit, Mapping) or fit.get("format") != FORMAT:
         found, version = (fit.get("format"), fit.get("package_version")) if isinstance(fit, Mapping) else (None, None)
         raise ValueError(f"{source}: not a fit of format {FORMAT} (written by `mr-suspension fit --out`; found "
@@ -89,6 +85,44 @@ def load_fit(fit: str | Path | Mapping[str, Any]) -> SavedFit:
             raise ValueError(f"{source}: params must give every field of {name}: missing "
                              f"{sorted(expected - set(saved.params))}")
     return saved
+
+
+MEASURED_FIT = Path(__file__).resolve().parent.parent / "data" / "measured_damper_fit.json"
+
+
+def mr_damper_params(fit: str | Path | Mapping[str, Any]) -> dict[str, float]:
+    """The car's MR damper (``MRDamperParams`` fields) from a current-dependent modified Bouc-Wen fit, or
+    ``"measured"`` for the shipped fit of the measured damper.
+
+    The fit's coil current takes the place of the paper's voltage (its c0, c1, α are affine in it, as
+    eqs. 25–27 are in U), so the env's action is then the commanded current in A over the fitted range.
+    Not identified by constant-current tests, and so Table 1's: the filter rate σ (the coil's lag); the
+    accumulator preload f0 is carried by the static equilibrium and does not enter the car (x0 = 0)."""
+    from ..params import MRDamperParams
+
+    saved = load_fit(MEASURED_FIT if fit == "measured" else fit)
+    if not saved.current_dependent:
+        raise ValueError(f"{saved.source}: the car's damper needs a current-dependent fit (`mr-suspension fit "
+                         "--model modified_bouc_wen --current-dependent`), this one holds one current")
+    p = saved.params
+    currents = load_fit_json(MEASURED_FIT if fit == "measured" else fit).get("currents") or []
+    if len(currents) < 2:
+        raise ValueError(f"{saved.source}: the fit does not say which coil currents it was fitted on ('currents'); "
+                         "refit it with this version")
+    currents = sorted(float(c) for c in currents)
+    return {"c0a": p["c0a"], "c0b": p["c0b"], "c1a": p["c1a"], "c1b": p["c1b"], "alpha_a": p["alpha_a"],
+            "alpha_b": p["alpha_b"], "k0": p["k0"], "k1": p["k1"], "x0": 0.0, "gamma": p["gamma"], "beta": p["beta"],
+            "A": FIXED["A"], "n": FIXED["n"], "sigma": MRDamperParams.sigma, "v_min": currents[0],
+            "v_max": currents[-1]}
+
+
+def load_fit_json(fit: str | Path | Mapping[str, Any]) -> Mapping[str, Any]:
+    if isinstance(fit, Mapping):
+        return fit
+    try:
+        return json.loads(Path(fit).read_text())
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"{fit}: not a readable fit JSON ({exc})") from None
 
 
 @dataclass(frozen=True)
