@@ -58,9 +58,10 @@ class SavedFit:
         return CurrentFit({k: self.params[k] for k in CURRENT_PARAMS}, {}).model_at(float(current))
 
 
-def load_fit(fit: str | Path | Mapping[str, Any]) -> SavedFit:
-    """A fit JSON (a path or the parsed mapping), checked: format, model, every parameter present."""
-    source = str(fit) if not isinstance(fit, Mapping) else "fit"
+def load_fit(fit: str | Path | Mapping[str, Any], source: str | None = None) -> SavedFit:
+    """A fit JSON (a path or the parsed mapping), checked: format, model, every parameter present.
+    ``source`` names it in errors (default: the path)."""
+    source = source or (str(fit) if not isinstance(fit, Mapping) else "fit")
     fit = load_fit_json(fit)
     if not isinstance(fit, Mapping) or fit.get("format") != FORMAT:
         found, version = (fit.get("format"), fit.get("package_version")) if isinstance(fit, Mapping) else (None, None)
@@ -100,12 +101,14 @@ def mr_damper_params(fit: str | Path | Mapping[str, Any]) -> dict[str, float]:
     accumulator preload f0 is carried by the static equilibrium and does not enter the car (x0 = 0)."""
     from ..params import MRDamperParams
 
-    saved = load_fit(MEASURED_FIT if fit == "measured" else fit)
+    path = MEASURED_FIT if fit == "measured" else fit
+    data = load_fit_json(path)
+    saved = load_fit(data, source=str(path) if not isinstance(path, Mapping) else "fit")
     if not saved.current_dependent:
         raise ValueError(f"{saved.source}: the car's damper needs a current-dependent fit (`mr-suspension fit "
                          "--model modified_bouc_wen --current-dependent`), this one holds one current")
     p = saved.params
-    currents = load_fit_json(MEASURED_FIT if fit == "measured" else fit).get("currents") or []
+    currents = data.get("currents") or []
     if len(currents) < 2:
         raise ValueError(f"{saved.source}: the fit does not say which coil currents it was fitted on ('currents'); "
                          "refit it with this version")
