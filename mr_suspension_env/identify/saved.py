@@ -108,8 +108,8 @@ def mr_damper_params(fit: str | Path | Mapping[str, Any]) -> dict[str, float]:
         raise ValueError(f"{saved.source}: the car's damper needs a current-dependent fit (`mr-suspension fit "
                          "--model modified_bouc_wen --current-dependent`), this one holds one current")
     p = saved.params
-    currents = data.get("currents") or []
-    if len(currents) < 2:
+    currents = data.get("currents")
+    if not (isinstance(currents, list) and len(currents) >= 2 and all(isinstance(c, (int, float)) for c in currents)):
         raise ValueError(f"{saved.source}: the fit does not say which coil currents it was fitted on ('currents'); "
                          "refit it with this version")
     currents = sorted(float(c) for c in currents)
