@@ -369,8 +369,13 @@ def cmd_paper(args: argparse.Namespace) -> int:
 
     out = Path(args.out)
     _samples(paper.DURATION, args.dt, "the paper's duration")
+    mr, unit = None, "V"
+    if args.mr_damper:  # a fitted damper: its command is the coil current
+        from .identify import mr_damper_params
+
+        mr, unit = MRDamperParams(**mr_damper_params(args.mr_damper)), "A"
     with staged_folder(out, args.force) as tmp:
-        files = paper.reproduce(tmp, dt=args.dt)
+        files = paper.reproduce(tmp, dt=args.dt, mr=mr, unit=unit)
         print(Path(files["table_md"]).read_text(), end="")
     for f in files.values():
         print(f"wrote {out / Path(f).relative_to(tmp)}")
@@ -488,6 +493,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("paper", help="reproduce the paper's section 4 (Figs. 18–20 and a table)")
     p.add_argument("--out", default="out/paper", help="output folder (default out/paper)")
     p.add_argument("--dt", type=float, default=0.001, help="output sampling interval, s")
+    p.add_argument("--mr-damper", help="'measured' or a current-dependent fit JSON instead of Table 1's damper "
+                   "(the cars then run at its lowest and highest current)")
     p.add_argument("--force", action="store_true", help="overwrite an earlier reproduction in --out")
     p.set_defaults(func=cmd_paper)
     return parser

@@ -11,13 +11,24 @@ from pathlib import Path
 
 import numpy as np
 
+from .params import MRDamperParams
 from .quarter_car import QuarterCar
 from .roads import PAPER_ROADS, Road
 from .simulate import SimulationResult, simulate
 
 DURATION = 5.0  # s, as in the paper's figures
 ROADS: dict[str, Road] = PAPER_ROADS
-CONFIGS = (("passive", "passive", 0.0), ("MR 0 V", "mr", 0.0), ("MR 2 V", "mr", 2.0))
+CONFIGS = (("passive", "passive", 0.0), ("MR 0 V", "mr", 0.0), ("MR 2 V", "mr", 2.0))  # Table 1's damper
+STYLES = (("k", "-"), ("tab:blue", "--"), ("tab:red", "-"))  # passive, lowest command, highest command
+
+
+def configs(mr: MRDamperParams | None = None, unit: str = "V") -> tuple[tuple[str, str, float], ...]:
+    """(label, damper, command) of the three cars: passive, the MR damper at its lowest and highest
+    command (Table 1's: 0 and 2 V; a fitted damper's: its current range, ``unit`` "A")."""
+    if mr is None:
+        return CONFIGS
+    return (("passive", "passive", 0.0), (f"MR {mr.v_min:g} {unit}", "mr", mr.v_min),
+            (f"MR {mr.v_max:g} {unit}", "mr", mr.v_max))
 QUANTITIES = (("a_body", "body acceleration", "m/s²"), ("sws", "SWS", "m"), ("dtl", "DTL", "N"))
 
 
@@ -41,12 +52,13 @@ def settling_time(t: np.ndarray, rate: np.ndarray, fraction: float = 0.05) -> fl
     return float(t[outside[-1]]) if outside.size else 0.0
 
 
-def run_scenarios(dt: float = 0.001) -> list[Scenario]:
-    """The six scenarios of section 4 (two roads × passive, MR 0 V, MR 2 V)."""
+def run_scenarios(dt: float = 0.001, mr: MRDamperParams | None = None, unit: str = "V") -> list[Scenario]:
+    """The six scenarios of section 4 (two roads × passive, MR 0 V, MR 2 V), or with another MR damper."""
+    mr_params = mr if mr is not None else MRDamperParams()
     return [
-        Scenario(road_name, label, simulate(road, QuarterCar(damper=damper), voltage, DURATION, dt))
+        Scenario(road_name, label, simulate(road, QuarterCar(damper=damper, mr=mr_params), voltage, DURATION, dt))
         for road_name, road in ROADS.items()
-        for label, damper, voltage in CONFIGS
+        for label, damper, voltage in configs(mr, unit)
     ]
 
 
@@ -91,9 +103,8 @@ def _time_figure(scenarios: list[Scenario], road: str, title: str, path: Path) -
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
-    styles = {"passive": ("k", "-"), "MR 0 V": ("tab:blue", "--"), "MR 2 V": ("tab:red", "-")}
-    for sc in (s for s in scenarios if s.road == road):
-        color, ls = styles[sc.label]
+    for k, sc in enumerate(s for s in scenarios if s.road == road):
+        color, ls = STYLES[k]
         for ax, (key, name, unit) in zip(axes, QUANTITIES, strict=True):
             ax.plot(sc.result.t, getattr(sc.result, key), color=color, ls=ls, lw=1.2, label=sc.label)
             ax.set_ylabel(f"{name} ({unit})")
@@ -111,10 +122,9 @@ def _force_velocity_figure(scenarios: list[Scenario], road: str, title: str, pat
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 5))
-    colors = {"passive": "k", "MR 0 V": "tab:blue", "MR 2 V": "tab:red"}
-    for sc in (s for s in scenarios if s.road == road):
+    for k, sc in enumerate(s for s in scenarios if s.road == road):
         keep = sc.result.t >= 3.0  # the last two cycles: the start from rest has died out
-        ax.plot(sc.result.damper_velocity[keep], sc.result.damper_force[keep], color=colors[sc.label],
+        ax.plot(sc.result.damper_velocity[keep], sc.result.damper_force[keep], color=STYLES[k][0],
                 lw=1.0, label=sc.label)
     ax.set_xlabel("damper velocity ẋ_B − ẋ_W (m/s)")
     ax.set_ylabel("damping force f_d (N)")
@@ -126,14 +136,16 @@ def _force_velocity_figure(scenarios: list[Scenario], road: str, title: str, pat
     plt.close(fig)
 
 
-def reproduce(out_dir: str | Path, dt: float = 0.001) -> dict[str, Path]:
-    """Write Figs. 18–20 (PNG), the force–velocity loops of the step too, and the table into ``out_dir``."""
+def reproduce(out_dir: str | Path, dt: float = 0.001, mr: MRDamperParams | None = None,
+              unit: str = "V") -> dict[str, Path]:
+    """Write Figs. 18–20 (PNG), the force–velocity loops of the step too, and the table into ``out_dir``;
+    ``mr`` (with its command ``unit``) replaces Table 1's damper."""
     import matplotlib
 
     matplotlib.use("Agg")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    scenarios = run_scenarios(dt)
+    scenarios = run_scenarios(dt, mr, unit)
     files = {
         "fig18": out / "fig18_harmonic_time_histories.png",
         "fig19": out / "fig19_harmonic_force_velocity.png",

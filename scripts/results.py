@@ -85,6 +85,9 @@ def collect(out: Path, runs: Path) -> None:
     (docs / "results").mkdir(parents=True, exist_ok=True)
     section4 = (out / "paper" / "section4_table.md").read_text()
     (docs / "results" / "section4.md").write_text(_stamp("`mr-suspension paper --out out/paper`") + section4)
+    measured = (out / "paper_measured" / "section4_table.md").read_text()
+    note = "`mr-suspension paper --mr-damper measured --out out/paper_measured`"
+    (docs / "results" / "section4_measured.md").write_text(_stamp(note) + measured)
     report = (out / "benchmark" / "report.md").read_text()
     bench = docs / "benchmark"
     bench.mkdir(exist_ok=True)

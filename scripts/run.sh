@@ -15,6 +15,7 @@ if [ "${1:-}" = "--quick" ]; then
   SAC_STEPS=(--timesteps 20000)
 fi
 .venv/bin/mr-suspension paper --out out/paper --force
+.venv/bin/mr-suspension paper --mr-damper measured --out out/paper_measured --force  # the fitted real damper
 $PY train.py --algo ppo --seed 0 --run-dir runs/ppo_seed0 --force "${PPO_STEPS[@]}"
 $PY train.py --algo sac --seed 0 --run-dir runs/sac_seed0 --force "${SAC_STEPS[@]}"
 $PY evaluate.py --policies passive mr-0V mr-2V constant skyhook skyhook_continuous groundhook hybrid add sh_add \

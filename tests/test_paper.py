@@ -37,3 +37,15 @@ def test_reproduce_writes_figures_and_table(tmp_path):
         assert files[key].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     text = files["table_md"].read_text()
     assert text.count("\n") == 8 and "MR 2 V" in text
+
+
+def test_section4_runs_with_the_measured_damper_at_its_current_range():
+    from mr_suspension_env.identify import mr_damper_params
+    from mr_suspension_env.params import MRDamperParams
+
+    mr = MRDamperParams(**mr_damper_params("measured"))
+    scenarios = paper.run_scenarios(dt=0.01, mr=mr, unit="A")
+    assert [s.label for s in scenarios[:3]] == ["passive", "MR 0 A", "MR 1 A"]
+    rows = {(r["road"], r["damper"]): r for r in paper.table_rows(scenarios)}
+    # more current, less travel: the fitted damper's c0, c1 and α grow with the current
+    assert rows[("harmonic", "MR 1 A")]["sws_rms"] < 0.5 * rows[("harmonic", "MR 0 A")]["sws_rms"]
