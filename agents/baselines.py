@@ -275,7 +275,8 @@ CONTROLLERS: dict[str, type[Controller]] = {
     )
 }
 PRESETS: dict[str, tuple[str, dict[str, float]]] = {"mr-0V": ("constant", {"voltage": 0.0}),
-                                                     "mr-2V": ("constant", {"voltage": 2.0})}
+                                                     "mr-2V": ("constant", {"voltage": 2.0}),
+                                                     "mr-max": ("constant", {})}  # at the damper's v_max
 
 
 def baseline_names() -> list[str]:
@@ -315,8 +316,9 @@ def make_controller(
     """A baseline by name (see :func:`baseline_names`). Parameters: explicit ``params`` first, then the
     tuned values in configs/baselines.yml (``tuned=True``), then the law's defaults."""
     if name in PRESETS:
+        preset_name = name
         name, preset = PRESETS[name]
-        params = {**preset, **params}
+        params = {**preset, **({"voltage": v_max} if preset_name == "mr-max" else {}), **params}
     elif name not in CONTROLLERS:
         raise ValueError(f"unknown controller {name!r}; choose one of {', '.join(baseline_names())}")
     cls = CONTROLLERS[name]

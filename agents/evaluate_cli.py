@@ -6,6 +6,7 @@ import argparse
 import shlex
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 from .evaluation import DEFAULT_SUITE, EvaluationError, evaluate
 
@@ -17,16 +18,35 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scenarios", nargs="*", help="subset of the suite's scenarios")
     p.add_argument("--seeds", type=int, help="use the first N evaluation seeds of the suite")
     p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--env-config", help="env settings for every policy, a YAML/JSON mapping or a file holding one, "
+                   "e.g. '{mr_damper: measured}' (the fitted real damper)")
     p.add_argument("--force", action="store_true", help="replace an existing output folder")
     p.add_argument("--no-progress", action="store_true")
+
+
+def _env_config(text: str | None) -> dict | None:
+    """``--env-config``: a file holding a YAML mapping, or the mapping itself."""
+    import yaml
+
+    if text is None:
+        return None
+    path = Path(text)
+    try:
+        data = yaml.safe_load(path.read_text() if path.is_file() else text)
+    except yaml.YAMLError as exc:
+        raise EvaluationError(f"--env-config is not valid YAML: {exc}") from None
+    if not isinstance(data, dict):
+        raise EvaluationError(f"--env-config must be a mapping of env settings, got {data!r}")
+    return data
 
 
 def run(args: argparse.Namespace, command: str | None = None) -> int:
     """``command``: the command line to record in the report (default: this process's)."""
     command = command or "evaluate.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     try:
+        env_config = _env_config(args.env_config)
         out = evaluate(args.policies, args.suite, args.seeds, args.out, args.scenarios, args.force, command,
-                       progress=not args.no_progress)
+                       progress=not args.no_progress, env_config=env_config)
     except (EvaluationError, FileExistsError, ValueError) as exc:
         print(f"evaluate: error: {exc}", file=sys.stderr)
         return 2

@@ -19,7 +19,7 @@ import numpy as np
 from mr_suspension_env.config import default_config, merge_config
 from mr_suspension_env.metrics import episode_metrics
 from mr_suspension_env.outputs import staged_folder
-from mr_suspension_env.params import VehicleParams
+from mr_suspension_env.params import MRDamperParams, VehicleParams
 
 from .baselines import env_config_for, make_controller
 from .policies import SeedSet, TrainedPolicy, newest_runs, resolve_policies
@@ -51,13 +51,15 @@ def run_policy(policy: Any, env_config: Mapping[str, Any], suite: Suite) -> tupl
     return rows, {"episodes": episodes, "control_frequency": fs, **hist}
 
 
-def constant_voltage_curve(suite: Suite, voltages: Sequence[float] = tuple(np.linspace(0, 2, 9))) -> list[dict]:
-    """Mean a_w and RMS DTL ratio over the ISO scenarios along the constant-voltage family."""
+def constant_voltage_curve(suite: Suite, env_config: Mapping[str, Any] | None = None, points: int = 9) -> list[dict]:
+    """Mean a_w and RMS DTL ratio over the ISO scenarios along the constant-command family, over the
+    damper's command range (Table 1's: 0–2 V)."""
     iso = Suite({k: v for k, v in suite.scenarios.items() if k.startswith(ISO_PREFIX)}, suite.seeds, suite.duration)
+    damper = MRDamperParams(**merge_config(default_config(), env_config)["mr_damper"])
     curve = []
-    for v in voltages:
-        c = make_controller("constant", voltage=float(v))
-        rows, _ = run_policy(c, env_config_for(c), iso)
+    for v in np.linspace(damper.v_min, damper.v_max, points):
+        c = make_controller("constant", voltage=float(v), v_max=damper.v_max)
+        rows, _ = run_policy(c, env_config_for(c, env_config), iso)
         curve.append({"voltage": float(v), "acc_aw": float(np.mean([r["acc_aw"] for r in rows])),
                       "dtl_rms_ratio": float(np.mean([r["dtl_rms_ratio"] for r in rows]))})
     return curve
@@ -65,14 +67,19 @@ def constant_voltage_curve(suite: Suite, voltages: Sequence[float] = tuple(np.li
 
 def evaluate(policies: Sequence[str] | None, suite_path: str | Path, seeds: int | None, out_dir: str | Path,
              scenarios: Sequence[str] | None = None, force: bool = False, command: str = "evaluate.py",
-             progress: bool = True) -> Path:
+             progress: bool = True, env_config: Mapping[str, Any] | None = None) -> Path:
     """Run the benchmark and write the outputs into ``out_dir``: built in a temporary folder beside it
-    and moved into place at the end, so a failed run never leaves a partial report looking complete."""
+    and moved into place at the end, so a failed run never leaves a partial report looking complete.
+    ``env_config`` (validated first) is the base of every policy's env, e.g. ``{"mr_damper": "measured"}``."""
     out = Path(out_dir)
     if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not force)):  # before minutes of running
         raise FileExistsError(f"output folder {out} exists and is not empty; pass --force to replace it")
+    try:
+        merge_config(default_config(), env_config)
+    except ValueError as exc:
+        raise EvaluationError(f"--env-config: {exc}") from None
     suite = load_suite(suite_path, scenarios, seeds)
-    resolved = resolve_policies(policies)
+    resolved = resolve_policies(policies, env_config)
     labels = [label for label, _, _ in resolved]
     clash = sorted({x for x in labels if labels.count(x) > 1})
     if clash:
@@ -92,7 +99,8 @@ def evaluate(policies: Sequence[str] | None, suite_path: str | Path, seeds: int 
             r, h = run_policy(policy, cfg, suite)
             rows += [{"policy": label, **x, "train_seed": None} for x in r]
             histories[label] = h
-    curve = constant_voltage_curve(suite) if any(s.startswith(ISO_PREFIX) for s in suite.scenarios) else []
+    has_iso = any(s.startswith(ISO_PREFIX) for s in suite.scenarios)
+    curve = constant_voltage_curve(suite, env_config) if has_iso else []
     with staged_folder(out, force) as tmp:
         columns = ["policy", "scenario", "seed", "return"] + [k for k in rows[0] if k not in
                                                                ("policy", "scenario", "seed", "return")]

@@ -5,11 +5,13 @@ from __future__ import annotations
 
 import json
 import pickle
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from mr_suspension_env.config import default_config, merge_config
+from mr_suspension_env.params import MRDamperParams
 from mr_suspension_env.vector_env import MRQuarterCarVectorEnv
 
 from .baselines import baseline_names, env_config_for, make_controller
@@ -105,8 +107,13 @@ def newest_runs(root: Path = Path("runs")) -> list[Path]:
     return [run for _, run in sorted(best.values())]
 
 
-def resolve_policies(names: Sequence[str] | None) -> list[tuple[str, Any, dict[str, Any]]]:
-    """(label, policy, env config) for each name: a baseline name, a run folder or a seed-set folder."""
+def resolve_policies(names: Sequence[str] | None,
+                     env_config: Mapping[str, Any] | None = None) -> list[tuple[str, Any, dict[str, Any]]]:
+    """(label, policy, env config) for each name: a baseline name, a run folder or a seed-set folder.
+    ``env_config`` (e.g. another damper) is the base of every policy's env config; the baselines then
+    command over that damper's range."""
+    base = dict(env_config or {})
+    v_max = float(merge_config(default_config(), base)["mr_damper"].get("v_max", MRDamperParams.v_max))
     if not names:
         names = [*baseline_names(), *(str(p) for p in newest_runs())]
     repeated = sorted({n for n in names if list(names).count(n) > 1})
@@ -115,16 +122,16 @@ def resolve_policies(names: Sequence[str] | None) -> list[tuple[str, Any, dict[s
     out = []
     for name in names:
         if name in baseline_names():
-            c = make_controller(name)
-            out.append((name, c, env_config_for(c)))
+            c = make_controller(name, v_max=v_max)
+            out.append((name, c, env_config_for(c, base)))
         elif Path(name).is_dir():
             obs_dim = MRQuarterCarVectorEnv(1).single_observation_space.shape[0]
             found = _seed_set(Path(name), obs_dim)
             if found is not None:
-                out.append((found[0], found[1], {}))
+                out.append((found[0], found[1], dict(base)))
                 continue
             p = TrainedPolicy(Path(name), obs_dim)
-            out.append((p.name, p, {}))
+            out.append((p.name, p, dict(base)))
         elif name.endswith(".zip") or "/" in name:
             raise EvaluationError(f"policy {name!r}: no such run folder (give the folder that holds the model)")
         else:

@@ -80,6 +80,24 @@ def tuning_table() -> str:
             "| " + " | ".join(cells) + " |\n")
 
 
+def _iso_means(metrics: Path) -> dict[str, float]:
+    """Mean return over the ISO scenarios per policy of an evaluate.py run."""
+    rows = [r for r in json.loads(metrics.read_text())["rows"] if r["scenario"].startswith("iso-")]
+    return {p: sum(r["return"] for r in rows if r["policy"] == p) / sum(r["policy"] == p for r in rows)
+            for p in dict.fromkeys(r["policy"] for r in rows)}
+
+
+def _damper_comparison(out: Path) -> str:
+    """Passive, lowest and highest constant command and the hybrid law on Table 1's and the measured damper."""
+    table1 = _iso_means(out / "benchmark" / "metrics.json")
+    measured = _iso_means(out / "benchmark_measured" / "metrics.json")
+    rows = [("passive", "passive", "passive"), ("lowest command", "mr-0V", "mr-0V"),
+            ("highest command", "mr-2V", "mr-max"), ("hybrid (tuned on Table 1)", "hybrid", "hybrid")]
+    lines = ["| policy | Table 1 damper (0–2 V) | measured damper (0–1 A) |", "|---|---|---|"]
+    lines += [f"| {label} | {table1[a]:.0f} | {measured[b]:.0f} |" for label, a, b in rows]
+    return "Mean return over the 9 ISO scenarios (higher is better).\n\n" + "\n".join(lines) + "\n"
+
+
 def collect(out: Path, runs: Path) -> None:
     docs = ROOT / "docs"
     (docs / "results").mkdir(parents=True, exist_ok=True)
@@ -99,6 +117,9 @@ def collect(out: Path, runs: Path) -> None:
     training_note = "`train.py --algo ppo|sac --seed 0`; validation returns on the 16 validation roads"
     (docs / "results" / "training.md").write_text(_stamp(training_note) + _training_table(runs))
     (docs / "results" / "tuning.md").write_text(tuning_table())
+    measured_note = ("`evaluate.py --policies passive mr-0V mr-max hybrid --env-config '{mr_damper: measured}'` "
+                     "beside the main benchmark's rows")
+    (docs / "results" / "benchmark_measured.md").write_text(_stamp(measured_note) + _damper_comparison(out))
 
 
 def spliced(readme: str) -> str:

@@ -20,6 +20,9 @@ $PY train.py --algo ppo --seed 0 --run-dir runs/ppo_seed0 --force "${PPO_STEPS[@
 $PY train.py --algo sac --seed 0 --run-dir runs/sac_seed0 --force "${SAC_STEPS[@]}"
 $PY evaluate.py --policies passive mr-0V mr-2V constant skyhook skyhook_continuous groundhook hybrid add sh_add \
   clipped_optimal inverse_model runs/ppo_seed0 runs/sac_seed0 --out out/benchmark --force
+# the same classic laws on the fitted real damper (commands in A over its 0–1 A range)
+$PY evaluate.py --policies passive mr-0V mr-max hybrid --env-config '{mr_damper: measured}' --out out/benchmark_measured \
+  --force --no-progress
 # README's measured tables come from these outputs: docs/results/, docs/benchmark/ and README.md are rewritten
 $PY scripts/results.py collect
 echo "report: out/benchmark/report.md (README tables updated from it: git diff README.md docs/)"

@@ -117,3 +117,15 @@ def test_a_single_current_fit_cannot_be_the_cars_damper(one_fit, tmp_path):
     (tmp_path / "one.json").write_text(json.dumps(fit_to_json(one_fit[1])))
     with pytest.raises(ValueError, match="current-dependent fit"):
         gym.make("MRQuarterCar-v0", config={"mr_damper": str(tmp_path / "one.json")})
+
+
+def test_the_benchmark_runs_the_laws_on_the_measured_damper(tmp_path):
+    from agents.evaluation import EvaluationError, Suite, evaluate, resolve_policies, run_policy
+
+    ((_, c, cfg),) = resolve_policies(["mr-max"], {"mr_damper": "measured"})
+    assert c.predict(np.zeros((1, 6)))[0][0, 0] == 1.0 and cfg["mr_damper"] == "measured"
+    suite = Suite({"iso-C-20": {"type": "iso8608", "road_class": "C", "speed": 20.0}}, (1,), 2.0)
+    rows, hist = run_policy(c, cfg, suite)
+    assert np.allclose(hist["voltage"], 1.0) and np.isfinite(rows[0]["return"])
+    with pytest.raises(EvaluationError, match="env-config"):
+        evaluate(["passive"], "unused.yml", 1, tmp_path / "out", env_config={"mr_damper": {"c0a": -1.0}})
