@@ -7,14 +7,18 @@
    step), random commands: car control steps per second, one control step per call (as the vector
    env steps) and 100 per call (a rollout).
 
-Run: ``.venv/bin/python benchmarks/bench_integrator.py [--repeats N]``
+Run: ``.venv/bin/python benchmarks/bench_integrator.py [--repeats N] [--out FILE.md]`` (README's "Speed"
+table: ``--out docs/results/bench_integrator.md``, then ``scripts/results.py splice``).
 """
 
 from __future__ import annotations
 
 import argparse
+import shlex
 import statistics
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -33,10 +37,12 @@ def _median_time(fn, repeats: int) -> float:
     return statistics.median(times)
 
 
-def trajectory(repeats: int) -> None:
+def trajectory(repeats: int) -> list[str]:
+    """Prints the timings and returns them as README table rows."""
     car, road, duration = QuarterCar(), HarmonicRoad(0.1, 1.0), 5.0
     f = car.reference_rhs(lambda t: 2.0, lambda t: float(road.position(t)))
     print("1. one trajectory, harmonic 0.1 m 1 Hz, MR 2 V, 5 s")
+    rows = []
     for dt in (0.01, 0.001):
         t_eval = np.arange(round(duration / dt) + 1) * dt
         ours = _median_time(lambda dt=dt: simulate(road, car, 2.0, duration, dt), repeats)
@@ -51,15 +57,22 @@ def trajectory(repeats: int) -> None:
             f"   dt={dt:g} s ({note}): simulate {ours * 1e3:.3f} ms, LSODA {lsoda * 1e3:.2f} ms, "
             f"speed-up {lsoda / ours:.0f}x"
         )
+        what = ("one 5 s trajectory, harmonic 2 V, default accuracy, output every 10 ms: `simulate()` vs "
+                "`solve_ivp(LSODA, rtol=1e-6)` on the same grid" if dt == 0.01
+                else "the same, output every 1 ms (1 ms substeps)")
+        rows.append(f"| {what} | {ours * 1e3:.3g} ms vs {lsoda * 1e3:.3g} ms: **{lsoda / ours:.0f}×** |")
+    return rows
 
 
-def batch(repeats: int, n_cars: int = 1024) -> None:
+def batch(repeats: int, n_cars: int = 1024) -> list[str]:
+    """Prints the throughputs and returns them as README table rows."""
     car = QuarterCar()
     params = car.packed
     m, control_dt = 2, 0.01
     rng = np.random.default_rng(0)
     speeds = rng.uniform(10.0, 30.0, n_cars)
     print(f"2. batch of {n_cars} cars, ISO 8608 class C at 10–30 m/s, 100 Hz control, {m} substeps")
+    rows = []
     for k in (1, 100):
         roads = [ISO8608Road("C", float(s), duration=k * control_dt + 1.0, seed=i) for i, s in enumerate(speeds)]
         xr = np.stack([road_samples(r, 0.0, control_dt, m, k) for r in roads])
@@ -72,14 +85,27 @@ def batch(repeats: int, n_cars: int = 1024) -> None:
 
         t = _median_time(step, repeats)
         print(f"   {k:3d} control step(s) per call: {n_cars * k / t:.3g} car control steps/s")
+        what = (f"batch of {n_cars} cars on class-C roads, 100 Hz control, one control step per call" if k == 1
+                else f"the same, {k} control steps per call")
+        rate = n_cars * k / t
+        exponent = int(np.floor(np.log10(rate)))
+        rows.append(f"| {what} | **{rate / 10**exponent:.2f}·10^{exponent}** car control steps/s |")
+    return rows
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeats", type=int, default=50)
+    parser.add_argument("--out", help="also write the table as Markdown (with the command and date) to this file")
     args = parser.parse_args()
-    trajectory(args.repeats)
-    batch(max(args.repeats, 200))  # the 1024-car step is short: more repeats for a stable median
+    rows = trajectory(args.repeats)
+    rows += batch(max(args.repeats, 200))  # the 1024-car step is short: more repeats for a stable median
+    if args.out:
+        from mr_suspension_env.outputs import stamp
+
+        command = "python benchmarks/bench_integrator.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+        head = "| what (medians over repeats) | figure |\n|---|---|\n"
+        Path(args.out).write_text(stamp(command.strip()) + head + "\n".join(rows) + "\n")
 
 
 if __name__ == "__main__":

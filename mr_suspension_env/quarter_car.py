@@ -9,6 +9,7 @@ the damper force f_d is the change about equilibrium and acts on the body downwa
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -100,21 +101,11 @@ class QuarterCar:
     def check_substep(self, h: float, knob: str) -> None:
         """Raise ``ValueError`` when RK4 with substep ``h`` is unstable on one of :meth:`linear_rates`
         (it would blow up to inf within a few steps), naming the parameters of that mode and the
-        substep that would do; ``knob`` says how the caller sets the substep."""
-        rates = self.linear_rates()
-        # only decaying or oscillating modes: a growing one (not possible with positive parameters) would
-        # be the physics' own instability, which no substep cures
-        rates = rates[rates.real <= 1e-9 * np.abs(rates).max(initial=1.0)]
-        worst = rates[np.argmax(np.abs(rates))]
-        if _rk4_stable(rates * h):
+        substep that would do; ``knob`` says how the caller sets the substep. The limit is computed once
+        per car (``simulate()`` calls this every time, and it must stay cheap)."""
+        ok, worst = _stability_limit(self)
+        if h <= ok:
             return
-        lo, hi = h, h
-        while not _rk4_stable(rates * lo):
-            lo *= 0.5
-        for _ in range(40):  # bisect for the largest stable substep
-            mid = 0.5 * (lo + hi)
-            lo, hi = (mid, hi) if _rk4_stable(rates * mid) else (lo, mid)
-        ok = lo
         v = self.vehicle
         modes = {  # rough size of each mode, to name the parameters behind the stiffest one
             f"vehicle.tire_stiffness={v.tire_stiffness!r} on vehicle.wheel_mass={v.wheel_mass!r}":
@@ -123,12 +114,12 @@ class QuarterCar:
                 math.sqrt(v.spring_stiffness / v.body_mass) + math.sqrt(v.spring_stiffness / v.wheel_mass),
             self._damping_description(): self._damping_rate(),
         }
-        if _rk4_stable(rates * DEFAULT_MAX_SUBSTEP):  # the car is ordinary: the substep is what is off
+        if DEFAULT_MAX_SUBSTEP <= ok:  # the car is ordinary: the substep is what is off
             raise ValueError(f"{knob} gives {h * 1e3:.4g} ms substeps, too long for RK4 on the car's stiffest mode "
-                             f"({abs(worst):.4g} 1/s); they must be at most {ok * 1e3:.3g} ms")
-        culprit = min(modes, key=lambda k: abs(math.log(modes[k] / abs(worst))))
+                             f"({worst:.4g} 1/s); they must be at most {ok * 1e3:.3g} ms")
+        culprit = min(modes, key=lambda k: abs(math.log(modes[k] / worst)))
         raise ValueError(
-            f"{culprit} gives a mode of {abs(worst):.4g} 1/s that RK4 with {h * 1e3:.4g} ms substeps cannot "
+            f"{culprit} gives a mode of {worst:.4g} 1/s that RK4 with {h * 1e3:.4g} ms substeps cannot "
             f"resolve (unstable); {knob} must give substeps of at most {ok * 1e3:.3g} ms"
         )
 
@@ -187,6 +178,23 @@ class QuarterCar:
             for name, value in zip(kernel.OUTPUT_NAMES, row, strict=True):
                 cols[name].append(value)
         return {name: np.asarray(values) for name, values in cols.items()}
+
+
+@functools.lru_cache(maxsize=256)
+def _stability_limit(car: QuarterCar) -> tuple[float, float]:
+    """(largest stable RK4 substep, |stiffest rate|) of ``car``'s :meth:`~QuarterCar.linear_rates`."""
+    rates = car.linear_rates()
+    # only decaying or oscillating modes: a growing one (not possible with positive parameters) would
+    # be the physics' own instability, which no substep cures
+    rates = rates[rates.real <= 1e-9 * np.abs(rates).max(initial=1.0)]
+    worst = float(np.abs(rates).max(initial=0.0))
+    if worst == 0.0:
+        return math.inf, 0.0
+    lo, hi = 0.0, 3.0 / worst  # RK4's region reaches |λh| ≈ 2.8 at most
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if _rk4_stable(rates * mid) else (lo, mid)
+    return lo, worst
 
 
 def _rk4_stable(w: np.ndarray) -> bool:
