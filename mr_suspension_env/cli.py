@@ -334,34 +334,10 @@ def cmd_rank_models(args: argparse.Namespace) -> int:
         raise CLIError(f"no records in {data}" + (f" at {args.current} A" if args.current is not None else ""))
     ranking = identify.rank_models(records, args.models, seed=args.seed)
     with staged_folder(out, args.force) as tmp:
-        text = _write_ranking(ranking, records, tmp, stamp(args.command_line))
+        text = identify.write_ranking(ranking, records, tmp, stamp(args.command_line))
     print(text, end="")
     print(f"wrote {out / 'ranking.md'} and one overlay plot per model")
     return 0
-
-
-def _write_ranking(ranking, records, out: Path, header: str) -> str:
-    from . import identify
-
-    names = [r.name for r in records]
-    lines = ["| model | " + " | ".join(names) + " | mean | mean cross-validated |", "|---|" + "---|" * (len(names) + 2)]
-    for model, res in sorted(ranking.items(), key=lambda kv: np.mean(list(kv[1]["nrmse"].values()))):
-        e = res["nrmse"]
-        cv = res["cv_nrmse"]
-        cv_mean = f"{np.mean(list(cv.values())):.4f}" if cv else "–"
-        lines.append(
-            f"| {model} | "
-            + " | ".join(f"{e[n]:.4f}" for n in names)
-            + f" | {np.mean(list(e.values())):.4f} | {cv_mean} |"
-        )
-        fit1 = res["fits"][names[0]]
-        identify.plot_fit(
-            fit1.model, [records[0]], out / f"{model}.png", f"{model} on {names[0]}: NRMSE {fit1.nrmse[0]:.3f}"
-        )
-    text = header + ("NRMSE = RMS(model − measured)/RMS(measured); each model fitted to each record alone; "
-                     "cross-validated: fitted to the other records, predicting this one.\n\n") + "\n".join(lines) + "\n"
-    (out / "ranking.md").write_text(text)
-    return text
 
 
 def cmd_paper(args: argparse.Namespace) -> int:

@@ -51,7 +51,7 @@ def test_a_model_with_another_n_is_refused_not_changed():
 
 @pytest.mark.parametrize(("change", "match"), [({"format": 0}, "format"), ({"model": "magic"}, "magic"),
                                                ({"params": {"c0": 1.0}}, "missing"),
-                                               ({"params": {"c0": "x"}}, "numbers")])  # fmt: skip
+                                               ({"params": {"c0": "x"}}, "numbers")])
 def test_a_bad_fit_json_is_named(one_fit, change, match):
     with pytest.raises(ValueError, match=match):
         load_fit({**fit_to_json(one_fit[1]), **change})
@@ -71,7 +71,7 @@ def test_predict_command_prints_nrmse_and_writes_the_prediction(one_fit, tmp_pat
     (tmp_path / "fit.json").write_text(json.dumps(fit_to_json(one_fit[1])))
     data = [str(DATA_DIR / "10mm1Hz1A.txt"), str(DATA_DIR / "5mm3Hz1A.txt")]
     assert cli.main(["predict", "--params", str(tmp_path / "fit.json"), "--data", *data,
-                     "--out", str(tmp_path / "pred.csv")]) == 0  # fmt: skip
+                     "--out", str(tmp_path / "pred.csv")]) == 0
     out = capsys.readouterr().out
     assert "on 10mm1Hz1A: NRMSE" in out and "on 5mm3Hz1A: NRMSE" in out and "mean NRMSE over 2 record(s)" in out
     header = (tmp_path / "pred.csv").read_text().splitlines()[0]
@@ -129,3 +129,16 @@ def test_the_benchmark_runs_the_laws_on_the_measured_damper(tmp_path):
     assert np.allclose(hist["voltage"], 1.0) and np.isfinite(rows[0]["return"])
     with pytest.raises(EvaluationError, match="env-config"):
         evaluate(["passive"], "unused.yml", 1, tmp_path / "out", env_config={"mr_damper": {"c0a": -1.0}})
+
+
+def test_fit_predict_and_rank_models_draw_their_plots(tmp_path):
+    rec = str(DATA_DIR / "10mm1Hz1A.txt")
+    assert cli.main(["fit", "--model", "bingham", "--data", rec, "--out", str(tmp_path / "b.json"),
+                     "--plot", str(tmp_path / "fit.png")]) == 0
+    assert cli.main(["predict", "--params", str(tmp_path / "b.json"), "--data", rec,
+                     "--plot", str(tmp_path / "pred.png")]) == 0
+    assert cli.main(["rank-models", "--data", str(DATA_DIR), "--current", "1", "--models", "bingham",
+                     "--out", str(tmp_path / "rank")]) == 0
+    for png in (tmp_path / "fit.png", tmp_path / "pred.png", tmp_path / "rank" / "bingham.png"):
+        assert png.stat().st_size > 10_000, png  # a drawn figure
+    assert (tmp_path / "rank" / "ranking.md").read_text().startswith("_Made by `mr-suspension rank-models")

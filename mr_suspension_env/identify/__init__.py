@@ -17,7 +17,7 @@ Modules: ``records`` (loading), ``along_record`` (a model driven by a record), `
 from .along_record import BOUC_WEN_Z, FITTABLE, FIXED, MODIFIED, SIGNED, STATELESS, model_force, nrmse
 from .fitting import CURRENT_PARAMS, CurrentFit, FitResult, fit, fit_current_dependent
 from .records import DATA_DIR, FORCE_UNITS, UNITS, Record, load_csv, load_sine_test, shipped_records
-from .report import plot_fit, rank_models
+from .report import plot_fit, rank_models, write_ranking
 from .saved import MEASURED_FIT, Prediction, SavedFit, fit_to_json, load_fit, mr_damper_params, predict
 
 __all__ = [
@@ -50,4 +50,5 @@ __all__ = [
            "predict",
            "rank_models",
            "shipped_records",
+           "write_ranking",
 ]

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import numpy as np
+
 from .along_record import FITTABLE, model_force, nrmse
 from .fitting import fit
 from .records import Record
@@ -24,7 +28,7 @@ def rank_models(records: list[Record], models: list[str] | None = None, seed: in
 
 def plot_fit(model, records: list[Record], path, title: str) -> None:
     """Measured and predicted loops, force against displacement and against velocity."""
-    from .plots import pyplot, save_figure
+    from ..plots import pyplot, save_figure
 
     plt = pyplot()
     fig, axes = plt.subplots(len(records), 2, figsize=(11, 3.2 * len(records)), squeeze=False)
@@ -42,3 +46,27 @@ def plot_fit(model, records: list[Record], path, title: str) -> None:
     axes[-1][1].set_xlabel("velocity (m/s)")
     fig.suptitle(title)
     save_figure(fig, path)
+
+
+def write_ranking(ranking: dict[str, dict], records: list[Record], out: Path, header: str = "") -> str:
+    """``ranking.md`` (NRMSE per record, mean, mean cross-validated; best first) and one overlay plot per
+    model in ``out``; returns the Markdown."""
+    names = [r.name for r in records]
+    lines = ["| model | " + " | ".join(names) + " | mean | mean cross-validated |", "|---|" + "---|" * (len(names) + 2)]
+    for model, res in sorted(ranking.items(), key=lambda kv: np.mean(list(kv[1]["nrmse"].values()))):
+        e = res["nrmse"]
+        cv = res["cv_nrmse"]
+        cv_mean = f"{np.mean(list(cv.values())):.4f}" if cv else "–"
+        lines.append(
+            f"| {model} | "
+            + " | ".join(f"{e[n]:.4f}" for n in names)
+            + f" | {np.mean(list(e.values())):.4f} | {cv_mean} |"
+        )
+        fit1 = res["fits"][names[0]]
+        plot_fit(
+            fit1.model, [records[0]], out / f"{model}.png", f"{model} on {names[0]}: NRMSE {fit1.nrmse[0]:.3f}"
+        )
+    text = header + ("NRMSE = RMS(model − measured)/RMS(measured); each model fitted to each record alone; "
+                     "cross-validated: fitted to the other records, predicting this one.\n\n") + "\n".join(lines) + "\n"
+    (out / "ranking.md").write_text(text)
+    return text
