@@ -18,7 +18,7 @@ import numpy as np
 
 from mr_suspension_env.config import default_config, merge_config
 from mr_suspension_env.metrics import episode_metrics
-from mr_suspension_env.outputs import staged_folder
+from mr_suspension_env.outputs import check_output_folder, staged_folder
 from mr_suspension_env.params import MRDamperParams, VehicleParams
 
 from .baselines import env_config_for, make_controller
@@ -72,8 +72,7 @@ def evaluate(policies: Sequence[str] | None, suite_path: str | Path, seeds: int 
     and moved into place at the end, so a failed run never leaves a partial report looking complete.
     ``env_config`` (validated first) is the base of every policy's env, e.g. ``{"mr_damper": "measured"}``."""
     out = Path(out_dir)
-    if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not force)):  # before minutes of running
-        raise FileExistsError(f"output folder {out} exists and is not empty; pass --force to replace it")
+    check_output_folder(out, force)  # before minutes of running
     try:
         merge_config(default_config(), env_config)
     except ValueError as exc:

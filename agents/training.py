@@ -247,10 +247,10 @@ def _load_checkpoint(cls, run: Path, venv):
     return model
 
 
-def _restore_validation_history(eval_cb, run: Path) -> None:
+def _restore_validation_history(eval_cb, run: Path, best: float | None) -> None:
     """Carry the validations made before an interruption into ``eval_cb``: its evaluations.npz keeps
-    the whole history, and the best return so far stays the bar a new best_model.zip must beat."""
-    best = json.loads((run / "run_info.json").read_text()).get("best_validation_return")
+    the whole history, and the best return so far (``best`` from the run record, or the history's)
+    stays the bar a new best_model.zip must beat."""
     path = run / "evaluations" / "evaluations.npz"
     if path.exists():
         try:
@@ -275,6 +275,7 @@ class RunSetup:
     seed: int
     resume: bool
     config_source: str | None  # the hyperparameter file, for run_info.json (None: given as a mapping)
+    previous_best: float | None = None  # a resumed run's best validation return so far (its run_info.json)
 
     @property
     def n_envs(self) -> int:
@@ -313,7 +314,8 @@ def setup_run(algo: str, *, config_path: str | Path | None = None, timesteps: in
         hp = copy.deepcopy(info["hyperparameters"])
         if timesteps is not None:  # resume towards a new total
             hp["n_timesteps"] = int(timesteps)
-        return RunSetup(algo, run, hp, int(info["seed"]), True, info.get("config_file"))
+        return RunSetup(algo, run, hp, int(info["seed"]), True, info.get("config_file"),
+                        info.get("best_validation_return"))
     if hyperparameters is not None:
         check_hyperparameters(algo, hyperparameters, "hyperparameters")
         hp = copy.deepcopy(dict(hyperparameters))
@@ -399,7 +401,7 @@ def make_eval_callback(setup: RunSetup, eval_env, after_eval: Callable[[int, flo
                            best_model_save_path=str(setup.run), log_path=str(setup.run / "evaluations"),
                            deterministic=True, callback_after_eval=hook, verbose=0)
     if setup.resume:
-        _restore_validation_history(eval_cb, setup.run)
+        _restore_validation_history(eval_cb, setup.run, setup.previous_best)
     return eval_cb
 
 

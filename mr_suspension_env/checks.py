@@ -3,13 +3,18 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import fields
 from typing import Any
 
+import numpy as np
+
 
 def is_number(value: Any) -> bool:
-    """A real int or float (not a bool, not a string) that is finite."""
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    """A finite real number: int, float or a numpy scalar (not a bool, not a string)."""
+    if type(value) is float or type(value) is int:  # the common case first: road draws call this per reset
+        return math.isfinite(value)
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)) and math.isfinite(value)
 
 
 def finite_number(value: Any, name: str, *, positive: bool = False, non_negative: bool = False,

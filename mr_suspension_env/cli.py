@@ -12,7 +12,7 @@ import numpy as np
 
 from . import plots
 from .checks import finite_number
-from .outputs import STDOUT, check_output_files, open_output, staged_folder, stamp
+from .outputs import STDOUT, check_output_files, check_output_folder, open_output, staged_folder, stamp
 from .params import MRDamperParams
 from .quarter_car import DAMPER_NAMES, QuarterCar
 from .roads import ROAD_TYPES, ISO8608Road, Road, make_road
@@ -40,10 +40,6 @@ def _outputs(args: argparse.Namespace, *flags: str, csv: str | None = None) -> l
 def _report(outputs: Sequence[str]) -> None:
     for p in outputs:  # the CSV on standard output must stay clean: the messages go to stderr then
         print(f"wrote {p}", file=sys.stderr if STDOUT in outputs else sys.stdout)
-
-
-def _positive(value: float, flag: str) -> float:
-    return finite_number(value, flag, positive=True)
 
 
 def _add_road_arguments(p: argparse.ArgumentParser, flag: str) -> None:
@@ -82,10 +78,20 @@ def road_from_args(args: argparse.Namespace, duration: float) -> Road:
 
 def _samples(duration: float, dt: float, what: str = "--duration") -> int:
     """Output samples of a run, bounded up front (a tiny --dt would allocate terabytes)."""
-    n = _positive(duration, what) / _positive(dt, "--dt")
+    n = finite_number(duration, what, positive=True) / finite_number(dt, "--dt", positive=True)
     if n > MAX_SAMPLES:
         raise CLIError(f"{what} {duration!r} at --dt {dt!r} gives {n:.3g} samples; the limit is {MAX_SAMPLES:g}")
     return round(n)
+
+
+def _voltage(flag_value: float | None, has_input: bool, damper: str) -> float:
+    """The command of ``--voltage`` (0 when not given): refused for a damper without a voltage input and
+    outside Table 1's range for one with it."""
+    if flag_value is None:
+        return 0.0
+    if not has_input:
+        raise CLIError(f"--voltage: the {damper} damper has no voltage input")
+    return MRDamperParams().check_voltage(flag_value, "--voltage")
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -97,20 +103,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         from .dampers.car import simulate_with_damper
 
         model = make_damper(args.damper_model)
-        if args.voltage is not None and not model.voltage_dependent:
-            raise CLIError(f"--voltage: the {args.damper_model} model has no voltage input")
-        voltage = 0.0 if args.voltage is None else args.voltage
-        if model.voltage_dependent:
-            MRDamperParams().check_voltage(voltage, "--voltage")
+        voltage = _voltage(args.voltage, model.voltage_dependent, args.damper_model)
         result = simulate_with_damper(road, model, voltage=voltage, duration=args.duration, dt=args.dt)
     else:
-        if args.voltage is not None and args.damper == "passive":
-            raise CLIError("--voltage: the passive damper has no voltage input (use --damper mr)")
-        voltage = 0.0 if args.voltage is None else args.voltage
-        car = QuarterCar(damper=args.damper)
-        if car.damper == "mr":
-            car.mr.check_voltage(voltage, "--voltage")
-        result = simulate(road, car, voltage, args.duration, args.dt)
+        voltage = _voltage(args.voltage, args.damper == "mr", args.damper)
+        result = simulate(road, QuarterCar(damper=args.damper), voltage, args.duration, args.dt)
     if args.out:
         with open_output(args.out) as fh:
             result.write_csv(fh)
@@ -154,11 +151,7 @@ def cmd_response(args: argparse.Namespace) -> int:
     if not (0 < args.f_min < args.f_max) or args.points < 2:
         raise CLIError(f"need 0 < --f-min < --f-max and --points >= 2, got {args.f_min}, {args.f_max}, {args.points}")
     car = QuarterCar(damper=args.damper)
-    if args.voltage is not None and car.damper == "passive":
-        raise CLIError("--voltage: the passive damper has no voltage input (use --damper mr)")
-    voltage = 0.0 if args.voltage is None else args.voltage
-    if car.damper == "mr":
-        car.mr.check_voltage(voltage, "--voltage")
+    voltage = _voltage(args.voltage, car.damper == "mr", car.damper)
     if args.points > MAX_RESPONSE_POINTS:
         raise CLIError(f"--points must be at most {MAX_RESPONSE_POINTS}, got {args.points}")
     freqs = np.geomspace(args.f_min, args.f_max, args.points)
@@ -202,13 +195,9 @@ def cmd_loops(args: argparse.Namespace) -> int:
 
     outputs = _outputs(args, "out", "csv", csv="csv")
     model = make_damper(args.model)
-    if model.voltage_dependent:
-        MRDamperParams().check_voltage(args.voltage if args.voltage is not None else 0.0, "--voltage")
-    elif args.voltage is not None:
-        raise CLIError(f"--voltage: the {args.model} model has no voltage input")
-    args.voltage = args.voltage or 0.0
-    loop = sine_loop(model, args.amplitude, args.frequency, args.voltage, args.cycles)
-    volts = f", {args.voltage:g} V" if model.voltage_dependent else ""
+    voltage = _voltage(args.voltage, model.voltage_dependent, args.model)
+    loop = sine_loop(model, args.amplitude, args.frequency, voltage, args.cycles)
+    volts = f", {voltage:g} V" if model.voltage_dependent else ""
     title = f"{args.model}: x = {1e3 * args.amplitude:g} mm · sin(2π·{args.frequency:g} Hz·t){volts}, last cycle"
     plot_loop({args.model: loop}, args.out, title)
     if args.csv:
@@ -322,8 +311,7 @@ def cmd_rank_models(args: argparse.Namespace) -> int:
     from . import identify
 
     out = Path(args.out)
-    if out.is_dir() and any(out.iterdir()) and not args.force:
-        raise CLIError(f"output folder {out} exists and is not empty; pass --force to replace it")
+    check_output_folder(out, args.force)  # before minutes of fitting
     data = Path(args.data)
     if not data.is_dir():
         raise CLIError(f"--data {data} is not a folder")

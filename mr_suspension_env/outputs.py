@@ -59,16 +59,23 @@ def open_output(path: str | Path) -> Iterator[IO[str]]:
         yield fh
 
 
+def check_output_folder(out: str | Path, force: bool) -> None:
+    """An output folder may be written unless it is a file, or holds something and ``force`` is not set.
+    Commands that run for minutes call this first, so a taken folder fails before the work starts."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"output folder {out} exists and is not a folder")
+    if out.is_dir() and any(out.iterdir()) and not force:
+        raise OutputError(f"output folder {out} exists and is not empty; pass --force to replace it")
+
+
 @contextmanager
 def staged_folder(out: str | Path, force: bool) -> Iterator[Path]:
     """A fresh folder beside ``out`` to write into; moved into place when the block ends without an
     error, removed otherwise, so a failure never leaves a half-written folder that looks complete.
     An existing non-empty ``out`` needs ``force``."""
     out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise OutputError(f"output folder {out} exists and is not a folder")
-    if out.is_dir() and any(out.iterdir()) and not force:
-        raise OutputError(f"output folder {out} exists and is not empty; pass --force to replace it")
+    check_output_folder(out, force)
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))

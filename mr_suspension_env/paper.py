@@ -18,18 +18,16 @@ from .simulate import SimulationResult, simulate
 
 DURATION = 5.0  # s, as in the paper's figures
 ROADS: dict[str, Road] = PAPER_ROADS
-CONFIGS = (("passive", "passive", 0.0), ("MR 0 V", "mr", 0.0), ("MR 2 V", "mr", 2.0))  # Table 1's damper
 STYLES = (("k", "-"), ("tab:blue", "--"), ("tab:red", "-"))  # passive, lowest command, highest command
+QUANTITIES = (("a_body", "body acceleration", "m/s²"), ("sws", "SWS", "m"), ("dtl", "DTL", "N"))
 
 
 def configs(mr: MRDamperParams | None = None, unit: str = "V") -> tuple[tuple[str, str, float], ...]:
     """(label, damper, command) of the three cars: passive, the MR damper at its lowest and highest
     command (Table 1's: 0 and 2 V; a fitted damper's: its current range, ``unit`` "A")."""
-    if mr is None:
-        return CONFIGS
+    mr = mr if mr is not None else MRDamperParams()
     return (("passive", "passive", 0.0), (f"MR {mr.v_min:g} {unit}", "mr", mr.v_min),
             (f"MR {mr.v_max:g} {unit}", "mr", mr.v_max))
-QUANTITIES = (("a_body", "body acceleration", "m/s²"), ("sws", "SWS", "m"), ("dtl", "DTL", "N"))
 
 
 @dataclass(frozen=True)
@@ -54,9 +52,9 @@ def settling_time(t: np.ndarray, rate: np.ndarray, fraction: float = 0.05) -> fl
 
 def run_scenarios(dt: float = 0.001, mr: MRDamperParams | None = None, unit: str = "V") -> list[Scenario]:
     """The six scenarios of section 4 (two roads × passive, MR 0 V, MR 2 V), or with another MR damper."""
-    mr_params = mr if mr is not None else MRDamperParams()
+    mr = mr if mr is not None else MRDamperParams()
     return [
-        Scenario(road_name, label, simulate(road, QuarterCar(damper=damper, mr=mr_params), voltage, DURATION, dt))
+        Scenario(road_name, label, simulate(road, QuarterCar(damper=damper, mr=mr), voltage, DURATION, dt))
         for road_name, road in ROADS.items()
         for label, damper, voltage in configs(mr, unit)
     ]

@@ -16,14 +16,6 @@ GRAVITY = 9.80665  # m/s², standard gravity
 SWS_LIMIT = 0.08  # m, ± suspension travel to the bump stops (the rattle space of the reward and metrics)
 
 
-def _check_positive(obj: object, *names: str) -> None:
-    check_fields(obj, positive=names, finite=())
-
-
-def _check_non_negative(obj: object, *names: str) -> None:
-    check_fields(obj, non_negative=names, finite=())
-
-
 def check_bounded_hysteresis(model: object) -> None:
     """Refuse Bouc-Wen parameters whose z can grow without bound, naming the field and the condition.
 
@@ -57,7 +49,7 @@ class VehicleParams:
     tire_stiffness: float = 160000.0  # k_t, N/m (tire; tire damping neglected as in the paper)
 
     def __post_init__(self) -> None:
-        _check_positive(self, "body_mass", "wheel_mass", "spring_stiffness", "tire_stiffness")
+        check_fields(self, positive=("body_mass", "wheel_mass", "spring_stiffness", "tire_stiffness"))
 
     @property
     def static_tire_load(self) -> float:
@@ -83,7 +75,7 @@ class PassiveDamperParams:
     damping: float = 1080.0  # c, N·s/m
 
     def __post_init__(self) -> None:
-        _check_positive(self, "damping")
+        check_fields(self, positive=("damping",))
 
 
 @dataclass(frozen=True)
@@ -113,8 +105,8 @@ class MRDamperParams:
     v_max: float = 2.0  # V, highest admissible command
 
     def __post_init__(self) -> None:
-        _check_positive(self, "c0a", "c1a", "alpha_a", "A", "n", "sigma")
-        _check_non_negative(self, "c0b", "c1b", "k0", "k1", "x0", "alpha_b", "v_min", "v_max")
+        check_fields(self, positive=("c0a", "c1a", "alpha_a", "A", "n", "sigma"),
+                     non_negative=("c0b", "c1b", "k0", "k1", "x0", "alpha_b", "v_min", "v_max"), finite=())
         check_bounded_hysteresis(self)
         if self.v_max <= self.v_min:
             raise ValueError(f"MRDamperParams.v_max must exceed v_min, got v_min={self.v_min!r}, v_max={self.v_max!r}")

@@ -31,11 +31,6 @@ MAX_SPEED = 200.0  # m/s
 MAX_PROFILE_POINTS = 2**24  # samples of one generated ISO 8608 profile (840 km at the 5 cm grid)
 
 
-def _finite(value: float, name: str, *, positive: bool = False, non_negative: bool = False,
-            at_most: float | None = None) -> float:
-    return finite_number(value, name, positive=positive, non_negative=non_negative, at_most=at_most)
-
-
 class Road:
     """Base class: ``position(t)`` in m and ``velocity(t)`` in m/s, for arrays of times in s."""
 
@@ -82,8 +77,8 @@ class HarmonicRoad(Road):
     frequency: float = 1.0  # Hz
 
     def __post_init__(self) -> None:
-        _finite(self.amplitude, "amplitude", at_most=MAX_ROAD_HEIGHT)
-        _finite(self.frequency, "frequency", positive=True)
+        finite_number(self.amplitude, "amplitude", at_most=MAX_ROAD_HEIGHT)
+        finite_number(self.frequency, "frequency", positive=True)
 
     def position(self, t: np.ndarray) -> np.ndarray:
         return self.amplitude * np.sin(2 * np.pi * self.frequency * np.asarray(t, dtype=float))
@@ -101,8 +96,8 @@ class StepRoad(Road):
     time: float = 0.0  # s
 
     def __post_init__(self) -> None:
-        _finite(self.height, "height", at_most=MAX_ROAD_HEIGHT)
-        _finite(self.time, "time", non_negative=True)
+        finite_number(self.height, "height", at_most=MAX_ROAD_HEIGHT)
+        finite_number(self.time, "time", non_negative=True)
 
     def position(self, t: np.ndarray) -> np.ndarray:
         return np.where(np.asarray(t, dtype=float) >= self.time, self.height, 0.0)
@@ -137,13 +132,13 @@ class ISO8608Road(Road):
         if self.gd_n0 is None and self.road_class not in ISO8608_CLASSES:
             raise ValueError(f"unknown ISO 8608 road class {self.road_class!r}; choose one of A–H")
         if self.gd_n0 is not None:
-            _finite(self.gd_n0, "gd_n0", positive=True)
-        _finite(self.speed, "speed", positive=True, at_most=MAX_SPEED)
-        _finite(self.duration, "duration", positive=True)
-        _finite(self.waviness, "waviness", positive=True)
-        _finite(self.spacing, "spacing", positive=True)
+            finite_number(self.gd_n0, "gd_n0", positive=True)
+        finite_number(self.speed, "speed", positive=True, at_most=MAX_SPEED)
+        finite_number(self.duration, "duration", positive=True)
+        finite_number(self.waviness, "waviness", positive=True)
+        finite_number(self.spacing, "spacing", positive=True)
         if self.length is not None:
-            _finite(self.length, "length", positive=True)
+            finite_number(self.length, "length", positive=True)
         points = self.profile_length / self.spacing
         if points > MAX_PROFILE_POINTS:
             raise ValueError(f"an ISO 8608 profile of {self.profile_length:.4g} m at {self.spacing:g} m spacing needs "
@@ -313,9 +308,9 @@ class ISO8608BankRoad(Road):
     def __post_init__(self) -> None:
         if self.road_class not in ISO8608_CLASSES:
             raise ValueError(f"unknown ISO 8608 road class {self.road_class!r}; choose one of A–H")
-        _finite(self.speed, "speed", positive=True, at_most=MAX_SPEED)
-        _finite(self.offset, "offset", non_negative=True)
-        _finite(self.waviness, "waviness", positive=True)
+        finite_number(self.speed, "speed", positive=True, at_most=MAX_SPEED)
+        finite_number(self.offset, "offset", non_negative=True)
+        finite_number(self.waviness, "waviness", positive=True)
 
     @property
     def level(self) -> float:
@@ -361,10 +356,10 @@ class BumpRoad(Road):
     start: float = 0.5  # s, time the wheel reaches the bump
 
     def __post_init__(self) -> None:
-        _finite(self.height, "height", at_most=MAX_ROAD_HEIGHT)
-        _finite(self.length, "length", positive=True)
-        _finite(self.speed, "speed", positive=True, at_most=MAX_SPEED)
-        _finite(self.start, "start", non_negative=True)
+        finite_number(self.height, "height", at_most=MAX_ROAD_HEIGHT)
+        finite_number(self.length, "length", positive=True)
+        finite_number(self.speed, "speed", positive=True, at_most=MAX_SPEED)
+        finite_number(self.start, "start", non_negative=True)
 
     def _phase(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         d = self.speed * (np.asarray(t, dtype=float) - self.start)
@@ -403,10 +398,10 @@ class SweepRoad(Road):
     method: str = "log"
 
     def __post_init__(self) -> None:
-        _finite(self.amplitude, "amplitude", at_most=MAX_ROAD_HEIGHT)
-        _finite(self.f0, "f0", positive=True)
-        _finite(self.f1, "f1", positive=True)
-        _finite(self.duration, "duration", positive=True)
+        finite_number(self.amplitude, "amplitude", at_most=MAX_ROAD_HEIGHT)
+        finite_number(self.f0, "f0", positive=True)
+        finite_number(self.f1, "f1", positive=True)
+        finite_number(self.duration, "duration", positive=True)
         if self.method not in ("linear", "log"):
             raise ValueError(f"unknown sweep method {self.method!r}; choose linear or log")
 
@@ -487,11 +482,11 @@ class RoadSampler:
                                  f"got {self.class_weights!r}")
         for name in ("speed_range", "bump_height_range", "bump_length_range"):
             lo, hi = getattr(self, name)
-            _finite(lo, f"RoadSampler.{name}[0]", positive=name != "bump_height_range")
-            _finite(hi, f"RoadSampler.{name}[1]", positive=name != "bump_height_range")
+            finite_number(lo, f"RoadSampler.{name}[0]", positive=name != "bump_height_range")
+            finite_number(hi, f"RoadSampler.{name}[1]", positive=name != "bump_height_range")
             if hi < lo:
                 raise ValueError(f"RoadSampler.{name} must be (low, high) with low <= high, got {(lo, hi)!r}")
-        _finite(self.duration, "RoadSampler.duration", positive=True)
+        finite_number(self.duration, "RoadSampler.duration", positive=True)
         if not 0.0 <= self.bump_probability <= 1.0:
             raise ValueError(f"RoadSampler.bump_probability must be in [0, 1], got {self.bump_probability!r}")
         w = [1.0] * len(self.classes) if self.class_weights is None else [float(x) for x in self.class_weights]

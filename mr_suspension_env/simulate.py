@@ -68,10 +68,6 @@ class SimulationResult:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
-def _positive(value: float, name: str) -> float:
-    return finite_number(value, name, positive=True)
-
-
 def substeps(interval: float, max_substep: float) -> int:
     """Number of equal substeps of at most ``max_substep`` that make up ``interval``."""
     return max(1, math.ceil(interval / max_substep - 1e-9))
@@ -97,9 +93,9 @@ def simulate(
     if the state goes non-finite.
     """
     car = car if car is not None else QuarterCar()
-    duration = _positive(duration, "duration")
-    dt = _positive(dt, "dt")
-    max_substep = _positive(max_substep, "max_substep")
+    duration = finite_number(duration, "duration", positive=True)
+    dt = finite_number(dt, "dt", positive=True)
+    max_substep = finite_number(max_substep, "max_substep", positive=True)
     n = round(duration / dt)
     if n < 1 or not math.isclose(n * dt, duration, rel_tol=1e-9, abs_tol=1e-12):
         raise ValueError(f"duration ({duration!r}) must be a whole number of dt ({dt!r}) intervals")

@@ -19,13 +19,6 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..checks import check_fields as _check_fields
-
-
-def check_fields(obj: object, positive: tuple[str, ...] = (), non_negative: tuple[str, ...] = ()) -> None:
-    """Every field finite; the named ones positive / non-negative. Errors name the field."""
-    _check_fields(obj, positive, non_negative)
-
 
 @dataclass(frozen=True)
 class DamperModel:

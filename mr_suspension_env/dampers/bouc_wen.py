@@ -7,8 +7,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..checks import check_fields
 from ..params import MRDamperParams, check_bounded_hysteresis
-from .base import DamperModel, check_fields, signed_power
+from .base import DamperModel, signed_power
 
 
 def bouc_wen_rate(z, r, A: float, beta: float, gamma: float, n: float):

@@ -6,7 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .base import DamperModel, check_fields
+from ..checks import check_fields
+from .base import DamperModel
 
 
 @dataclass(frozen=True)
