@@ -7,10 +7,14 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from mr_suspension_env.config import default_config
+from mr_suspension_env.contract import OBSERVATION_CHANNELS, observation_names
 from mr_suspension_env.params import MRDamperParams
 
-# The env's default observation (MRQuarterCarEnv docstring, "Observation Space").
-DEFAULT_OBSERVATION = ("a_body", "sws", "sws_rate", "v_body", "a_wheel", "voltage_filtered")
+# The env's default observation: its sensor channels (``mr_suspension_env.contract``).
+DEFAULT_OBSERVATION = observation_names(default_config()["observation"])
+# Every name an observation entry can have (the road previews under any preview_steps aside).
+KNOWN_ENTRIES = frozenset(c.name for c in OBSERVATION_CHANNELS)
 
 
 class Controller:
@@ -25,6 +29,13 @@ class Controller:
     damper: ClassVar[str] = "mr"
     observation_config: ClassVar[Mapping[str, Any]] = {}
     params: ClassVar[tuple[str, ...]] = ()  # tunable parameters, in order
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        unknown = [u for u in cls.uses if u not in KNOWN_ENTRIES and not u.startswith("road_preview_")]
+        if unknown:  # a typo in a law's inputs fails when the law is defined, not on its first episode
+            raise TypeError(f"{cls.__name__}.uses names {unknown}, which are not observation channels "
+                            f"({', '.join(sorted(KNOWN_ENTRIES))}; see mr_suspension_env.contract)")
 
     def __init__(self, v_max: float = MRDamperParams.v_max, observation_names: Sequence[str] = DEFAULT_OBSERVATION,
                  **params: float) -> None:

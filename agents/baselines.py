@@ -16,6 +16,8 @@ import numpy as np
 import yaml
 from scipy.linalg import solve_continuous_are
 
+from mr_suspension_env.config import default_config
+from mr_suspension_env.contract import observation_names
 from mr_suspension_env.params import MRDamperParams
 
 from .base import Controller, heaviside
@@ -236,8 +238,6 @@ class InverseModel(Controller):
 
     def __init__(self, *args, damper_params=None, grid: int = 81, **kw):
         super().__init__(*args, **kw)
-        from mr_suspension_env.params import MRDamperParams
-
         d = damper_params or MRDamperParams()
         self._u = np.linspace(0.0, self.v_max, grid)
         c0, c1, alpha = d.c0(self._u), d.c1(self._u), d.alpha(self._u)
@@ -329,10 +329,8 @@ def make_controller(
 
 
 def observation_names_for(cls: type[Controller]) -> tuple[str, ...]:
-    """The env's observation names under the controller's damper and ``observation_config``."""
-    from mr_suspension_env.env import MRQuarterCarEnv
-
-    return MRQuarterCarEnv(config={"damper": cls.damper, "observation": dict(cls.observation_config)}).observation_names
+    """The env's observation names under the controller's ``observation_config`` (``contract``)."""
+    return observation_names({**default_config()["observation"], **cls.observation_config})
 
 
 def env_config_for(controller: Controller, base: Mapping[str, Any] | None = None) -> dict[str, Any]:

@@ -32,7 +32,7 @@ __all__ = ["DEFAULT_SUITE", "REPORT_METRICS", "EvaluationError", "SeedSet", "Sui
            "constant_voltage_curve", "evaluate", "load_suite", "newest_runs", "resolve_policies", "run_policy",
            "summarise"]
 
-CHANNELS = ("a_body", "sws", "dtl", "damper_force", "damper_velocity", "voltage")
+CHANNELS = ("a_body", "sws", "dtl", "damper_force", "sws_rate", "voltage")
 
 
 def run_policy(policy: Any, env_config: Mapping[str, Any], suite: Suite) -> tuple[list[dict[str, Any]], dict]:
@@ -46,7 +46,7 @@ def run_policy(policy: Any, env_config: Mapping[str, Any], suite: Suite) -> tupl
     rows = []
     for i, (scenario, seed, _) in enumerate(episodes):
         m = episode_metrics(hist["a_body"][i], hist["sws"][i], hist["dtl"][i], hist["voltage"][i],
-                            hist["damper_force"][i], hist["damper_velocity"][i], fs, load)
+                            hist["damper_force"][i], hist["sws_rate"][i], fs, load)
         rows.append({"scenario": scenario, "seed": seed, "return": float(returns[i]), **m})
     return rows, {"episodes": episodes, "control_frequency": fs, **hist}
 

@@ -44,7 +44,7 @@ def write_plots(histories: dict[str, dict], rows: list[dict[str, Any]], curve: l
         idx = [i for i, (sc, _, _) in enumerate(h["episodes"]) if sc == "paper-harmonic"]
         if idx:
             late = slice(round(3.0 * h["control_frequency"]), None)  # after the first 3 s: the periodic part
-            ax.plot(h["damper_velocity"][idx[0], late], h["damper_force"][idx[0], late], lw=0.8, label=label)
+            ax.plot(h["sws_rate"][idx[0], late], h["damper_force"][idx[0], late], lw=0.8, label=label)
     ax.set_xlabel("damper velocity (m/s)")
     ax.set_ylabel("damping force (N)")
     ax.set_title("Force vs velocity on the harmonic road, after 3 s (cf. Fig. 19)")

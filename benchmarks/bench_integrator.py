@@ -5,7 +5,7 @@
    right-hand side written in plain Python (``QuarterCar.rhs``), both sampled on the same output grid.
 2. A batch of 1024 cars on ISO 8608 class-C roads at 100 Hz control (2 substeps of 5 ms per control
    step), random commands: car control steps per second, one control step per call (as the vector
-   env steps) and 100 per call (a rollout).
+   env steps) and 100 per call (a rollout); and 1024 passive cars, 100 per call.
 
 Run: ``.venv/bin/python benchmarks/bench_integrator.py [--repeats N] [--out FILE.md]`` (README's "Speed"
 table: ``--out docs/results/bench_integrator.md``, then ``scripts/results.py splice``).
@@ -66,28 +66,29 @@ def trajectory(repeats: int) -> list[str]:
 
 def batch(repeats: int, n_cars: int = 1024) -> list[str]:
     """Prints the throughputs and returns them as README table rows."""
-    car = QuarterCar()
-    params = car.packed
     m, control_dt = 2, 0.01
     rng = np.random.default_rng(0)
     speeds = rng.uniform(10.0, 30.0, n_cars)
     print(f"2. batch of {n_cars} cars, ISO 8608 class C at 10–30 m/s, 100 Hz control, {m} substeps")
     rows = []
-    for k in (1, 100):
+    for damper, k in (("mr", 1), ("mr", 100), ("passive", 100)):
+        car = QuarterCar(damper=damper)
         roads = [ISO8608Road("C", float(s), duration=k * control_dt + 1.0, seed=i) for i, s in enumerate(speeds)]
         xr = np.stack([road_samples(r, 0.0, control_dt, m, k) for r in roads])
         volts = rng.uniform(car.v_min, car.v_max, (n_cars, k))
         out = np.empty((n_cars, k, kernel.N_OUT))
         states = np.tile(car.initial_state(1.0), (n_cars, 1))
 
-        def step(states=states, volts=volts, xr=xr, out=out):
+        def step(states=states, volts=volts, xr=xr, out=out, params=car.packed):
             kernel.rollout(states, volts, xr, control_dt / m, m, params, out)
 
         t = _median_time(step, repeats)
-        print(f"   {k:3d} control step(s) per call: {n_cars * k / t:.3g} car control steps/s")
-        what = (f"batch of {n_cars} cars on class-C roads, 100 Hz control, one control step per call" if k == 1
-                else f"the same, {k} control steps per call")
         rate = n_cars * k / t
+        print(f"   {damper} damper, {k:3d} control step(s) per call: {rate:.3g} car control steps/s")
+        what = {1: f"batch of {n_cars} MR cars on class-C roads, 100 Hz control, one control step per call",
+                100: f"the same, {k} control steps per call"}[k]
+        if damper == "passive":
+            what = f"the same, passive cars, {k} control steps per call"
         exponent = int(np.floor(np.log10(rate)))
         rows.append(f"| {what} | **{rate / 10**exponent:.2f}·10^{exponent}** car control steps/s |")
     return rows

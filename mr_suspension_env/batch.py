@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 from scipy import signal
 
-from . import kernel
+from . import contract, kernel
 from .config import episode_steps
 from .metrics import wk_sos
 from .params import MRDamperParams, PassiveDamperParams, VehicleParams
@@ -24,26 +24,6 @@ from .roads import PAPER_ROADS, Road, RoadSampler, fill_samples, make_road
 
 _K = kernel.OUTPUT_INDEX
 
-# Default observation: what sensors on a car measure. (name, kernel record column, bound, unit)
-# The bounds are envelopes about 3x the largest values seen over 10⁶ random bang-bang steps on ISO
-# class H at 40 m/s and ±0.2 m steps (tests/test_env.py checks that every observation stays inside).
-SENSOR_OBS = (
-    ("a_body", "a_body", 2000.0, "m/s²"),
-    ("sws", "sws", 5.0, "m"),
-    ("sws_rate", "damper_velocity", 200.0, "m/s"),
-    ("v_body", "v_body", 100.0, "m/s"),
-    ("a_wheel", "a_wheel", 20000.0, "m/s²"),
-    ("voltage_filtered", "voltage_filtered", None, "V"),  # bound: [v_min, v_max]
-)
-FULL_STATE_OBS = (  # then the road height x_r (bound ROAD_BOUND), after the optional damper force
-    ("x_body", "x_body", 20.0, "m"),
-    ("x_wheel", "x_wheel", 20.0, "m"),
-    ("v_wheel", "v_wheel", 200.0, "m/s"),
-    ("y", "y", 20.0, "m"),
-    ("z", "z", None, "m"),  # bound: z_max
-)
-DAMPER_FORCE_BOUND = 1e6  # N
-ROAD_BOUND = 20.0  # m, road height (also each preview sample)
 BUFFER_STEPS = 20_000  # control steps of road held ahead per car; longer episodes refill the buffer
 PRESET_ROADS = {f"paper-{name}": road for name, road in PAPER_ROADS.items()}  # frozen: safe to share
 
@@ -112,64 +92,48 @@ class CarBatch:
         self.steps = np.zeros(n, dtype=np.int64)
         self.roads: list[Road | None] = [None] * n
         self.states = np.zeros((n, kernel.N_STATE))
-        self.record = np.zeros((n, 1, kernel.N_OUT))
+        # The kernel's record, plus one column for the Wk-weighted body acceleration (WEIGHTED_ACC)
+        self.record = np.zeros((n, 1, kernel.N_OUT + 1))
         self._volts = np.zeros((n, 1))
         self._bad = np.zeros(n, dtype=np.int64)
         rw = cfg["reward"]
-        self.weights = np.array([rw["weights"][k] for k in ("acc", "sws", "dtl")])
-        self.scales = np.array([rw["a_ref"], rw["sws_limit"], self.static_load])
+        terms = contract.REWARD_TERMS
+        self.term_names = tuple(t.name for t in terms)
+        self.weights = np.array([rw["weights"][t.name] for t in terms])
+        self.scales = np.array([self.static_load if t.normaliser == "static_tire_load" else rw[t.normaliser]
+                                for t in terms])
         self.wk = rw["acc_weighting"] == "wk"
-        self.a_weighted = np.zeros(n)
+        self.a_weighted = self.record[:, 0, WEIGHTED_ACC]  # a view: the reward terms read it like a channel
         if self.wk:
             self.sos = wk_sos(cfg["control_frequency"])
             self.wk_zi = np.zeros((self.sos.shape[0], n, 2))
+        # Each term's record column (under Wk weighting, the body acceleration's is the weighted one).
+        self._term_cols = np.array([WEIGHTED_ACC if self.wk and t.source == "a_body" else _K[t.source]
+                                    for t in terms])
         self._build_observation_layout()
         self.obs = np.zeros((n, self.obs_low.size), dtype=np.float32)
-        self.terms = np.zeros((n, 3))
+        self.terms = np.zeros((n, len(terms)))
         self.reward = np.zeros(n)
         self._refill_due = np.zeros(n, dtype=np.bool_)
 
     # --- observation layout ------------------------------------------------------------------------
     def _build_observation_layout(self) -> None:
+        """Names, units and bounds of the observation entries (``contract.OBSERVATION_CHANNELS``), the
+        record columns they read and where the road entries go."""
         obs_cfg = self.cfg["observation"]
-        names, cols, low, high, units = [], [], [], [], []
-        entries = list(SENSOR_OBS) + (list(FULL_STATE_OBS) if obs_cfg["full_state"] else [])
-        for name, col, bound, unit in entries:
-            names.append(name)
-            units.append(unit)
-            cols.append(-1 if col is None else _K[col])
-            if name == "voltage_filtered":  # the passive car's stays 0, inside the same box
-                low.append(self.car.v_min)
-                high.append(self.car.v_max)
-            elif name == "z":
-                low.append(-self.car.mr.z_max)
-                high.append(self.car.mr.z_max)
-            else:
-                low.append(-bound)
-                high.append(bound)
-        if obs_cfg["damper_force"]:
-            names.append("damper_force")
-            units.append("N")
-            cols.append(_K["damper_force"])
-            low.append(-DAMPER_FORCE_BOUND)
-            high.append(DAMPER_FORCE_BOUND)
-        # Entries read from the road buffer come last, in the order _observe_into writes them.
-        road_names = (["x_road"] if obs_cfg["full_state"] else []) + [
-            f"road_preview_{k}" for k in range(1, self.preview + 1)
-        ]
-        for name in road_names:
-            names.append(name)
-            units.append("m")
-            cols.append(-1)
-            low.append(-ROAD_BOUND)
-            high.append(ROAD_BOUND)
-        self.obs_names = tuple(names)
-        self.obs_units = tuple(units)
-        self.obs_low = np.array(low, dtype=np.float32)
-        self.obs_high = np.array(high, dtype=np.float32)
-        self._record_cols = np.array([c for c in cols if c >= 0])
-        self._n_record_obs = len(self._record_cols)
-        self._road_obs = "x_road" in names
+        channels = contract.observation_channels(obs_cfg)
+        car = self.car
+        bounds = [contract.channel_bounds(c, car.v_min, car.v_max, car.mr.z_max) for c in channels]
+        previews = [f"road_preview_{k}" for k in range(1, self.preview + 1)]
+        self.obs_names = tuple(c.name for c in channels) + tuple(previews)
+        self.obs_units = tuple(c.unit for c in channels) + ("m",) * self.preview
+        self.obs_low = np.array([lo for lo, _ in bounds] + [-contract.PREVIEW_BOUND] * self.preview, dtype=np.float32)
+        self.obs_high = np.array([hi for _, hi in bounds] + [contract.PREVIEW_BOUND] * self.preview, dtype=np.float32)
+        # The record columns of the entries copied from it, then whether the road now follows, then the
+        # number of previews (the contract keeps the road channels after the record channels).
+        cols = np.array([_K[c.source] for c in channels if c.source != "road"], dtype=np.int64)
+        self._obs_layout = (cols, any(c.source == "road" for c in channels), self.preview)
+        self._noise_cols = np.array([self.obs_names.index(name) for name in contract.sensor_channels()])
         noise = obs_cfg["noise_std"]
         self.noise_std = None if noise is None or not any(noise) else np.array(noise, dtype=float)
 
@@ -189,10 +153,9 @@ class CarBatch:
             self.wk_zi[:, idx, :] = 0.0
             self.a_weighted[idx] = 0.0
         self._refill_due[idx] = False
-        fresh = np.empty((idx.size, kernel.N_OUT))
-        self.record[idx, 0] = kernel.observe(self.states[idx], self.road_buf[idx, 0], self.params, fresh)
-        _observe_into(self.record, self.road_buf, self.offsets, idx, self._record_cols, self._road_obs, self.preview,
-                      2 * self.m, self.obs)
+        fresh = kernel.observe(self.states[idx], self.road_buf[idx, 0], self.params, np.empty((idx.size, kernel.N_OUT)))
+        self.record[idx, 0, : kernel.N_OUT] = fresh
+        _observe_into(self.record, self.road_buf, self.offsets, idx, self._obs_layout, 2 * self.m, self.obs)
         self.terms[idx] = 0.0
         self.reward[idx] = 0.0
 
@@ -221,9 +184,8 @@ class CarBatch:
             out, self.wk_zi = signal.sosfilt(self.sos, a[:, None], axis=1, zi=self.wk_zi)
             self.a_weighted[:] = out[:, 0]
         n_bad = _finish_step(self.record, self.road_buf, self.offsets, self.steps, self._bad, 2 * self.m,
-                             self._record_cols, self._road_obs, self.preview, self.buf_len, self.weights,
-                             self.scales, self.a_weighted, self.wk, self.obs, self.terms, self.reward,
-                             self._refill_due)
+                             self.preview, self.buf_len, self._obs_layout, self._term_cols, self.weights, self.scales,
+                             self.obs, self.terms, self.reward, self._refill_due)
         return np.nonzero(self._bad >= 0)[0] if n_bad else _NO_CARS
 
     def divergence_message(self, i: int) -> str:
@@ -240,7 +202,8 @@ class CarBatch:
         if self.noise_std is None or rng is None:
             return self.obs.copy()
         noisy = self.obs.copy()
-        noisy[:, :6] += (rng.normal(0.0, 1.0, (self.n, 6)) * self.noise_std).astype(np.float32)
+        k = self._noise_cols.size
+        noisy[:, self._noise_cols] += (rng.normal(0.0, 1.0, (self.n, k)) * self.noise_std).astype(np.float32)
         return noisy
 
     def channel(self, name: str) -> np.ndarray:
@@ -252,18 +215,21 @@ _NO_CARS = np.zeros(0, dtype=np.int64)
 # The code a car's entry in ``step``'s bad list gets when its state is finite but its observation or
 # reward is not (kernel divergence codes are substep indices, far below it).
 NONFINITE_OUTPUT = np.iinfo(np.int64).max
-_A_BODY, _SWS, _DTL = _K["a_body"], _K["sws"], _K["dtl"]
+WEIGHTED_ACC = kernel.N_OUT  # CarBatch.record's column past the kernel's: the Wk-weighted body acceleration
 
 
 @njit(cache=True, error_model="numpy")
-def _observe_into(record, road_buf, offsets, idx, record_cols, road_obs, preview, two_m, obs):
-    """Observation rows ``idx`` from the records and the road buffer (layout of ``_build_observation_layout``)."""
+def _observe_into(record, road_buf, offsets, idx, layout, two_m, obs):
+    """Observation rows ``idx`` from the records and the road buffer; ``layout`` = (record columns of
+    the first entries, whether the road now follows, the number of previews) from
+    ``CarBatch._build_observation_layout``."""
+    cols, road_now, preview = layout
     for i in idx:
         c = 0
-        for col in record_cols:
+        for col in cols:
             obs[i, c] = record[i, 0, col]
             c += 1
-        if road_obs:
+        if road_now:
             obs[i, c] = road_buf[i, offsets[i]]
             c += 1
         for k in range(1, preview + 1):
@@ -272,11 +238,11 @@ def _observe_into(record, road_buf, offsets, idx, record_cols, road_obs, preview
 
 
 @njit(cache=True, error_model="numpy")
-def _finish_step(record, road_buf, offsets, steps, bad, two_m, record_cols, road_obs, preview, buf_len, weights,
-                 scales, a_weighted, use_weighted, obs, terms, reward, refill_due):
-    """After a kernel step: move each car's road window on, write observations, reward terms and rewards,
-    and flag the cars whose next step (with its preview) would run past the road buffer. Returns the
-    number of non-finite cars."""
+def _finish_step(record, road_buf, offsets, steps, bad, two_m, preview, buf_len, obs_layout, term_cols, weights, scales,
+                 obs, terms, reward, refill_due):
+    """After a kernel step: move each car's road window on, write observations, reward terms
+    (weight·(column/scale)², ``term_cols``) and rewards, and flag the cars whose next step (with its
+    preview) would run past the road buffer. Returns the number of non-finite cars."""
     n = record.shape[0]
     n_bad = 0
     need = two_m * (1 + preview) + 1
@@ -287,15 +253,14 @@ def _finish_step(record, road_buf, offsets, steps, bad, two_m, record_cols, road
         offsets[i] += two_m
         steps[i] += 1
         refill_due[i] = offsets[i] + need > buf_len
-        a = a_weighted[i] if use_weighted else record[i, 0, _A_BODY]
-        t0 = a / scales[0]
-        t1 = record[i, 0, _SWS] / scales[1]
-        t2 = record[i, 0, _DTL] / scales[2]
-        terms[i, 0] = t0 * t0
-        terms[i, 1] = t1 * t1
-        terms[i, 2] = t2 * t2
-        reward[i] = -(weights[0] * terms[i, 0] + weights[1] * terms[i, 1] + weights[2] * terms[i, 2])
-    _observe_into(record, road_buf, offsets, np.arange(n), record_cols, road_obs, preview, two_m, obs)
+        total = 0.0
+        for t in range(term_cols.size):
+            x = record[i, 0, term_cols[t]] / scales[t]
+            x2 = x * x
+            terms[i, t] = x2
+            total += weights[t] * x2
+        reward[i] = -total
+    _observe_into(record, road_buf, offsets, np.arange(n), obs_layout, two_m, obs)
     # A finite float64 state can still give an observation beyond float32 or a reward beyond float64
     # (huge scales or weights): nothing non-finite may leave the env, so such a car is flagged too.
     for i in range(n):

@@ -13,20 +13,13 @@ from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
+from . import contract
 from .checks import finite_number
 from .params import SWS_LIMIT, MRDamperParams, PassiveDamperParams, VehicleParams
 from .quarter_car import DAMPER_NAMES, QuarterCar
 from .roads import ISO8608_CLASSES, RoadSampler
 
 _SAMPLER = RoadSampler()  # its field defaults are the env's default training mix
-
-# Reward weights (see MRQuarterCarEnv's docstring, "Rewards"): each term is normalised by a physical
-# scale (a_ref, the rattle space, the static tire load), then weighted. Chosen with
-# benchmarks/reward_terms.py (its table is in README) so that the passive car's three weighted terms
-# are about equal and the best constant voltage only ties the passive car: comfort, travel and road
-# holding pull different ways, so a controller has a real trade-off to learn.
-DEFAULT_REWARD_WEIGHTS = {"acc": 1.0, "sws": 100.0, "dtl": 30.0}
-
 
 def episode_steps(cfg: Mapping[str, Any]) -> int:
     """Control steps in one episode: ``episode_duration × control_frequency``, the one source of the step
@@ -52,7 +45,7 @@ def default_config() -> dict[str, Any]:
             "bump_length_range": list(_SAMPLER.bump_length_range),  # m
         },
         "reward": {
-            "weights": dict(DEFAULT_REWARD_WEIGHTS),
+            "weights": contract.default_reward_weights(),  # contract.REWARD_TERMS
             "a_ref": 1.0,  # m/s², body-acceleration scale
             "sws_limit": SWS_LIMIT,  # m, rattle space (also the bump-stop termination limit)
             "acc_weighting": "none",  # "none" or "wk" (ISO 2631-1 Wk, a causal filter in the env state)
@@ -61,7 +54,7 @@ def default_config() -> dict[str, Any]:
             "full_state": False,  # add x_B, x_W, v_W, y, z and the road height
             "preview_steps": 0,  # add the road height at the next K control steps
             "damper_force": False,  # add the measured damper force (for force-tracking laws)
-            "noise_std": None,  # None or one std per default observation entry (same units)
+            "noise_std": None,  # None or one std per sensor entry (contract.sensor_channels(), same units)
         },
         "initial_voltage": 0.0,  # V, command the damper starts at rheological equilibrium with
         "terminate_on_bump_stop": False,  # end the episode when |SWS| exceeds reward.sws_limit
@@ -147,12 +140,13 @@ def validate_config(cfg: Mapping[str, Any]) -> None:
     for name in ("a_ref", "sws_limit"):
         _number(cfg, f"reward.{name}", positive=True)
     weights = cfg["reward"]["weights"]
-    if not isinstance(weights, Mapping) or set(weights) != set(DEFAULT_REWARD_WEIGHTS):
-        raise ValueError(f"config 'reward.weights' must give exactly {sorted(DEFAULT_REWARD_WEIGHTS)}, got {weights!r}")
-    for name in DEFAULT_REWARD_WEIGHTS:
+    names = [t.name for t in contract.REWARD_TERMS]
+    if not isinstance(weights, Mapping) or set(weights) != set(names):
+        raise ValueError(f"config 'reward.weights' must give exactly {sorted(names)}, got {weights!r}")
+    for name in names:
         _number(cfg, f"reward.weights.{name}", non_negative=True)
-    for name, scale in (("acc", "a_ref"), ("sws", "sws_limit")):  # a term is weight·(x/scale)²
-        w, s = cfg["reward"]["weights"][name], cfg["reward"][scale]
+    for name, scale in ((t.name, t.normaliser) for t in contract.REWARD_TERMS if t.normaliser in cfg["reward"]):
+        w, s = cfg["reward"]["weights"][name], cfg["reward"][scale]  # a term is weight·(x/scale)²
         if not (math.isfinite(w / s**2) if s**2 > 0 else w == 0):
             raise ValueError(f"config 'reward.{scale}' ({s!r}) with reward.weights.{name} ({w!r}) overflows the reward "
                              f"term: weight/{scale}² must be a finite number")
@@ -165,12 +159,13 @@ def validate_config(cfg: Mapping[str, Any]) -> None:
         if not isinstance(obs[name], bool):
             raise ValueError(f"config 'observation.{name}' must be true or false, got {obs[name]!r}")
     _number(cfg, "observation.preview_steps", non_negative=True, integer=True)
-    noise = obs["noise_std"]
+    noise, sensors = obs["noise_std"], contract.sensor_channels()
     if noise is not None and not (
-        isinstance(noise, (list, tuple)) and len(noise) == 6
+        isinstance(noise, (list, tuple)) and len(noise) == len(sensors)
         and all(isinstance(x, (int, float)) and math.isfinite(x) and x >= 0 for x in noise)
     ):
-        raise ValueError(f"config 'observation.noise_std' must be null or 6 non-negative numbers, got {noise!r}")
+        raise ValueError(f"config 'observation.noise_std' must be null or {len(sensors)} non-negative numbers "
+                         f"(one per sensor: {', '.join(sensors)}), got {noise!r}")
     if not isinstance(cfg["terminate_on_bump_stop"], bool):
         raise ValueError(
             f"config 'terminate_on_bump_stop' must be true or false, got {cfg['terminate_on_bump_stop']!r}"

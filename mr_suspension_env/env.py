@@ -3,22 +3,22 @@
 from __future__ import annotations
 
 import math
+import textwrap
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from . import kernel
+from . import contract, kernel
 from .batch import CarBatch, build_sampler, road_from_spec
 from .config import default_config, episode_steps, merge_config
+from .contract import INFO_CHANNELS
 from .fast_box import FastBox
 from .simulate import SimulationDiverged
 
-_A_BODY, _SWS, _DTL, _FORCE, _DAMPER_V, _U = (
-    kernel.OUTPUT_NAMES.index(k)
-    for k in ("a_body", "sws", "dtl", "damper_force", "damper_velocity", "voltage_filtered")
-)
+_INFO_COLUMNS = tuple(zip(INFO_CHANNELS, (kernel.OUTPUT_INDEX[k] for k in INFO_CHANNELS), strict=True))
+_U = kernel.OUTPUT_INDEX["voltage_filtered"]
 # Config keys a reset may change: the rest fix the spaces or the physics the env was built with.
 RESET_CONFIG_KEYS = frozenset({"road", "road_sampler", "reward", "initial_voltage", "terminate_on_bump_stop"})
 
@@ -44,29 +44,20 @@ class MRQuarterCarEnv(gym.Env):
 
     ## Observation Space
 
-    `Box(low, high, (6 + options,), float32)`. By default only what sensors on a car measure:
+    `Box(low, high, (6 + options,), float32)`: the sensor entries (what a car measures), then what
+    `config["observation"]` adds, in the order of this table (from `mr_suspension_env.contract`, the
+    one declaration of the env's observation channels and reward terms):
 
-    | index | observation | unit | bound |
-    |---|---|---|---|
-    | 0 | body acceleration a_B | m/s² | ±2000 |
-    | 1 | suspension working space SWS = x_B − x_W | m | ±5 |
-    | 2 | SWS rate (damper velocity) | m/s | ±200 |
-    | 3 | body velocity | m/s | ±100 |
-    | 4 | wheel acceleration | m/s² | ±20000 |
-    | 5 | filtered voltage U (eq. 28) | V | [0, v_max] |
-
-    Options (`config["observation"]`), appended in this order: `full_state` adds x_B, x_W (±20 m),
-    v_W (±200 m/s), y (±20 m), z (±z_max); `damper_force` adds the measured damper force (±10⁶ N);
-    `full_state` then adds the road height x_r (±20 m); `preview_steps: K` adds the road height at the
-    next K control steps (±20 m each). `noise_std` adds Gaussian sensor noise to the six default
-    entries (one std each, same units, drawn from the env's seeded RNG). The bounds are envelopes
-    about 3× the largest values seen over 10⁶ random bang-bang steps on class H at 40 m/s and ±0.2 m
-    steps (an absurdly rough road: 1.6 m of suspension travel); normal roads stay far inside. The
-    env's `observation_names` lists the entries.
+    {contract_tables}
+    `noise_std` adds Gaussian sensor noise to the sensor entries (one std each, same units, drawn
+    from the env's seeded RNG). The bounds are envelopes about 3× the largest values seen over 10⁶
+    random bang-bang steps on class H at 40 m/s and ±0.2 m steps (an absurdly rough road: 1.6 m of
+    suspension travel); normal roads stay far inside. The env's `observation_names` lists the entries.
 
     ## Rewards
 
-    Named terms, returned in `info["reward_terms"]` and combined with `config["reward"]["weights"]`:
+    Named terms (the second table above), returned in `info["reward_terms"]` and combined with
+    `config["reward"]["weights"]`:
 
         reward = −(w_acc·(a_B/a_ref)² + w_sws·(SWS/sws_limit)² + w_dtl·(DTL/(M_B+M_W)·g)²)
 
@@ -174,18 +165,12 @@ class MRQuarterCarEnv(gym.Env):
     def _info(self, voltage: float | None) -> dict[str, Any]:
         b = self._batch
         rec = b.record[0, 0].tolist()
-        acc, sws, dtl = b.terms[0].tolist()
-        return {
-            "time": int(b.steps[0]) * b.dt,
-            "a_body": rec[_A_BODY],
-            "sws": rec[_SWS],
-            "dtl": rec[_DTL],
-            "damper_force": rec[_FORCE],
-            "damper_velocity": rec[_DAMPER_V],
-            "voltage": voltage if voltage is not None else rec[_U],
-            "voltage_filtered": rec[_U],
-            "reward_terms": {"acc": acc, "sws": sws, "dtl": dtl},
-        }
+        info: dict[str, Any] = {"time": int(b.steps[0]) * b.dt}
+        for name, col in _INFO_COLUMNS:
+            info[name] = rec[col]
+        info["voltage"] = voltage if voltage is not None else rec[_U]
+        info["reward_terms"] = dict(zip(b.term_names, b.terms[0].tolist(), strict=True))
+        return info
 
     def render(self):
         if self.render_mode is None:
@@ -204,6 +189,12 @@ class MRQuarterCarEnv(gym.Env):
             self._renderer = None
 
 
+# The spaces' tables come from the contract, so the docstring cannot drift from the env.
+MRQuarterCarEnv.__doc__ = MRQuarterCarEnv.__doc__.replace(
+    "{contract_tables}", textwrap.indent(contract.markdown(), "    ").lstrip()
+)
+
+
 def _single_action(action) -> float:
     """The one voltage of an action (scalar or shape (1,)); non-finite raises naming it."""
     try:
@@ -214,7 +205,7 @@ def _single_action(action) -> float:
         raise ValueError(f"action must be a number (volts), got {action!r}")
     if arr.size != 1:
         raise ValueError(f"action must hold one voltage, got shape {arr.shape}")
-    v = float(arr.reshape(-1)[0])
+    v = float(arr.item())
     if not math.isfinite(v):
         raise ValueError(f"action must be finite, got {action!r}")
     return v

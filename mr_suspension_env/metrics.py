@@ -184,7 +184,7 @@ def episode_metrics(
     dtl: np.ndarray,
     voltage: np.ndarray,
     damper_force: np.ndarray,
-    damper_velocity: np.ndarray,
+    sws_rate: np.ndarray,
     fs: float,
     static_load: float,
     rattle_limit: float = DEFAULT_RATTLE_LIMIT,
@@ -194,7 +194,7 @@ def episode_metrics(
         body_acceleration_metrics(a_body, fs)
         | sws_metrics(sws, rattle_limit)
         | dtl_metrics(dtl, static_load)
-        | damper_metrics(voltage, damper_force, damper_velocity)
+        | damper_metrics(voltage, damper_force, sws_rate)
     )
 
 
@@ -202,4 +202,4 @@ def result_metrics(result, static_load: float, rattle_limit: float = DEFAULT_RAT
     """:func:`episode_metrics` of a :class:`~mr_suspension_env.simulate.SimulationResult`."""
     fs = 1.0 / float(result.t[1] - result.t[0])
     return episode_metrics(result.a_body, result.sws, result.dtl, result.voltage_command, result.damper_force,
-                           result.damper_velocity, fs, static_load, rattle_limit)
+                           result.sws_rate, fs, static_load, rattle_limit)

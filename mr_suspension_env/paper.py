@@ -70,7 +70,7 @@ def table_rows(scenarios: list[Scenario]) -> list[dict[str, object]]:
             x = getattr(r, key)
             row[f"{key}_peak"] = float(np.max(np.abs(x)))
             row[f"{key}_rms"] = float(np.sqrt(np.mean(x**2)))
-        row["sws_settling_time_s"] = settling_time(r.t, r.damper_velocity)
+        row["sws_settling_time_s"] = settling_time(r.t, r.sws_rate)
         row["sws_final"] = float(r.sws[-1])
         rows.append(row)
     return rows
@@ -122,7 +122,7 @@ def _force_velocity_figure(scenarios: list[Scenario], road: str, title: str, pat
     fig, ax = plt.subplots(figsize=(7, 5))
     for k, sc in enumerate(s for s in scenarios if s.road == road):
         keep = sc.result.t >= 3.0  # the last two cycles: the start from rest has died out
-        ax.plot(sc.result.damper_velocity[keep], sc.result.damper_force[keep], color=STYLES[k][0],
+        ax.plot(sc.result.sws_rate[keep], sc.result.damper_force[keep], color=STYLES[k][0],
                 lw=1.0, label=sc.label)
     ax.set_xlabel("damper velocity ẋ_B − ẋ_W (m/s)")
     ax.set_ylabel("damping force f_d (N)")

@@ -18,6 +18,8 @@ from functools import cached_property
 import numpy as np
 
 from . import kernel
+from .kernel import layout
+from .kernel.layout import pack_stroke_map
 from .params import MRDamperParams, PassiveDamperParams, VehicleParams
 
 DAMPER_NAMES = ("mr", "passive")
@@ -42,25 +44,21 @@ class QuarterCar:
 
     @cached_property
     def packed(self) -> np.ndarray:
-        """Parameters packed for :mod:`kernel` (read-only float64; layout in ``kernel.P_*``)."""
+        """Parameters packed for :mod:`kernel` (read-only float64; layout in ``kernel.layout.P_*``)."""
         v, d, c = self.vehicle, self.mr, self.passive
-        p = np.zeros(kernel.N_PARAMS)
-        p[kernel.P_MB] = v.body_mass
-        p[kernel.P_MW] = v.wheel_mass
-        p[kernel.P_KS] = v.spring_stiffness
-        p[kernel.P_KT] = v.tire_stiffness
-        p[kernel.P_INV_MB], p[kernel.P_INV_MW] = 1.0 / v.body_mass, 1.0 / v.wheel_mass
-        p[kernel.P_KIND] = kernel.KIND_MR if self.damper == "mr" else kernel.KIND_PASSIVE
-        p[kernel.P_C] = c.damping
-        p[kernel.P_C0A], p[kernel.P_C0B], p[kernel.P_K0] = d.c0a, d.c0b, d.k0
-        p[kernel.P_C1A], p[kernel.P_C1B], p[kernel.P_K1] = d.c1a, d.c1b, d.k1
-        p[kernel.P_ALA], p[kernel.P_ALB], p[kernel.P_A] = d.alpha_a, d.alpha_b, d.A
-        b_pos, b_neg = d.beta + d.gamma, d.beta - d.gamma
-        p[kernel.P_KPOS], p[kernel.P_WPOS] = math.sqrt(d.A / b_pos), math.sqrt(d.A * b_pos)
-        if b_neg != 0.0:
-            p[kernel.P_KNEG], p[kernel.P_WNEG] = math.sqrt(d.A / abs(b_neg)), math.sqrt(d.A * abs(b_neg))
-        p[kernel.P_BNEG_KIND] = math.copysign(1.0, b_neg) if b_neg != 0.0 else 0.0
-        p[kernel.P_SIGMA] = d.sigma
+        p = np.zeros(layout.N_PARAMS)
+        p[layout.P_MB] = v.body_mass
+        p[layout.P_MW] = v.wheel_mass
+        p[layout.P_KS] = v.spring_stiffness
+        p[layout.P_KT] = v.tire_stiffness
+        p[layout.P_INV_MB], p[layout.P_INV_MW] = 1.0 / v.body_mass, 1.0 / v.wheel_mass
+        p[layout.P_KIND] = layout.KIND_MR if self.damper == "mr" else layout.KIND_PASSIVE
+        p[layout.P_C] = c.damping
+        p[layout.P_C0A], p[layout.P_C0B], p[layout.P_K0] = d.c0a, d.c0b, d.k0
+        p[layout.P_C1A], p[layout.P_C1B], p[layout.P_K1] = d.c1a, d.c1b, d.k1
+        p[layout.P_ALA], p[layout.P_ALB] = d.alpha_a, d.alpha_b
+        pack_stroke_map(p, d.A, d.beta, d.gamma)
+        p[layout.P_SIGMA] = d.sigma
         p.setflags(write=False)
         return p
 

@@ -17,7 +17,7 @@ from .roads import Road
 
 CSV_COLUMNS = (
     "t", "x_road", "x_body", "v_body", "a_body", "x_wheel", "v_wheel", "sws", "dtl",
-    "damper_force", "damper_velocity", "voltage_command", "voltage_filtered",
+    "damper_force", "sws_rate", "voltage_command", "voltage_filtered",
 )
 
 
@@ -44,7 +44,7 @@ class SimulationResult:
     sws: np.ndarray
     dtl: np.ndarray
     damper_force: np.ndarray
-    damper_velocity: np.ndarray
+    sws_rate: np.ndarray
     voltage_command: np.ndarray
     voltage_filtered: np.ndarray
     y: np.ndarray
@@ -136,7 +136,7 @@ def simulate(
         sws=out["sws"],
         dtl=out["dtl"],
         damper_force=out["damper_force"],
-        damper_velocity=out["damper_velocity"],
+        sws_rate=out["sws_rate"],
         voltage_command=np.append(volts, volts[-1]),
         voltage_filtered=out["voltage_filtered"],
         y=out["y"],

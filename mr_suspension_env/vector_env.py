@@ -24,10 +24,9 @@ from numba import njit
 from . import kernel
 from .batch import CarBatch, build_sampler, road_from_spec
 from .config import default_config, episode_steps, merge_config
+from .contract import INFO_CHANNELS
 from .fast_box import FastBox
 from .simulate import SimulationDiverged
-
-INFO_CHANNELS = ("a_body", "sws", "dtl", "damper_force", "damper_velocity", "voltage_filtered")
 
 
 class MRQuarterCarVectorEnv(VectorEnv):
@@ -153,13 +152,14 @@ class MRQuarterCarVectorEnv(VectorEnv):
 
     def _step_info(self, volts: np.ndarray) -> dict[str, Any]:
         b = self._batch
-        rows = np.empty((len(INFO_CHANNELS) + 5, self.num_envs))  # one fresh array; the entries are its rows
+        # one fresh array; the entries are its rows
+        rows = np.empty((len(INFO_CHANNELS) + 2 + len(b.term_names), self.num_envs))
         _gather_info(b.record, self._info_cols, volts, b.steps, b.dt, b.terms, rows)
         info: dict[str, Any] = dict(zip(INFO_CHANNELS, rows, strict=False))
         k = len(INFO_CHANNELS)
         info["voltage"] = rows[k]
         info["time"] = rows[k + 1]
-        info["reward_terms"] = {"acc": rows[k + 2], "sws": rows[k + 3], "dtl": rows[k + 4]}
+        info["reward_terms"] = dict(zip(b.term_names, rows[k + 2 :], strict=True))
         info.update(self._masks)
         return info
 
@@ -204,13 +204,12 @@ def _clip_commands(actions, v_min, v_max, out):
 @njit(cache=True, error_model="numpy")
 def _gather_info(record, cols, volts, steps, dt, terms, rows):
     """The step's info arrays, one per row of ``rows``: the record channels ``cols``, the applied
-    voltage, the time and the three reward terms."""
+    voltage, the time and the reward terms."""
     k = cols.size
     for i in range(record.shape[0]):
         for c in range(k):
             rows[c, i] = record[i, 0, cols[c]]
         rows[k, i] = volts[i]
         rows[k + 1, i] = steps[i] * dt
-        rows[k + 2, i] = terms[i, 0]
-        rows[k + 3, i] = terms[i, 1]
-        rows[k + 4, i] = terms[i, 2]
+        for t in range(terms.shape[1]):
+            rows[k + 2 + t, i] = terms[i, t]

@@ -3,6 +3,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from mr_suspension_env import ISO8608Road, MRDamperParams, QuarterCar, kernel
+from mr_suspension_env.kernel import blocks, one_car
 from mr_suspension_env.simulate import road_samples
 
 
@@ -113,29 +114,24 @@ def test_stepping_one_interval_at_a_time_with_offsets_equals_one_rollout():
     np.testing.assert_array_equal(split, whole)
 
 
-def test_generated_four_lane_substep_is_up_to_date():
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    script = Path(__file__).resolve().parents[1] / "scripts" / "gen_kernel_lanes.py"
-    res = subprocess.run([sys.executable, str(script), "--check"], capture_output=True, text=True, timeout=60)
-    assert res.returncode == 0, res.stdout + res.stderr
-
-
-def test_four_lane_batch_handles_remainders_and_a_bad_car():
-    car = QuarterCar()
-    n, k, m = 7, 5, 2  # one group of four, then three single cars
+@pytest.mark.parametrize("n", [kernel.PARALLEL_MIN_CARS + 7, 2 * blocks.SOA_CARS + 3])
+def test_passive_cars_in_blocks_equal_the_one_car_path_bit_for_bit_and_flag_a_bad_car(n):
+    car = QuarterCar(damper="passive")  # no z map, no branch-free exp: the block path is exact
+    k, m = 5, 2
     roads = np.stack([road_samples(ISO8608Road("C", 20.0, 1.0, seed=i), 0, 0.01, m, k) for i in range(n)])
     roads[2, 9:] = np.nan  # car 2 goes non-finite in its third interval
+    volts = np.random.default_rng(3).uniform(0, 2, (n, k))
     states = np.tile(car.initial_state(1.0), (n, 1))
-    out, bad = kernel.rollout(states, np.full((n, k), 1.0), roads, 0.005, m, car.packed)
-    assert bad.tolist() == [-1, -1, 2, -1, -1, -1, -1]
-    for i in (0, 3, 6):
+    out, bad = kernel.rollout(states, volts, roads, 0.005, m, car.packed)
+    assert np.nonzero(bad >= 0)[0].tolist() == [2] and bad[2] == 2
+    for i in (0, 3, n - 1):
         s1 = car.initial_state(1.0)[None, :]
-        o1, _ = kernel.rollout(s1, np.full((1, k), 1.0), roads[i : i + 1], 0.005, m, car.packed)
+        o1, _ = kernel.rollout(s1, volts[i : i + 1], roads[i : i + 1], 0.005, m, car.packed)
         np.testing.assert_array_equal(o1[0], out[i])
-    assert np.isfinite(states[2]).all()
+        np.testing.assert_array_equal(s1[0], states[i])
+    s2 = car.initial_state(1.0)[None, :]  # the bad car keeps its state at the start of the failed interval
+    kernel.rollout(s2, volts[2:3, :2], roads[2:3], 0.005, m, car.packed)
+    np.testing.assert_array_equal(s2[0], states[2])
 
 
 def test_structure_of_arrays_blocks_match_single_cars_and_flag_a_bad_car():
@@ -160,16 +156,17 @@ def test_structure_of_arrays_blocks_match_single_cars_and_flag_a_bad_car():
 
 def test_structure_of_arrays_chunks_a_block_longer_than_its_scratch():
     car = QuarterCar()
-    n, k, m = kernel._SOA_CARS + 77, 3, 2
+    n, k, m = blocks.SOA_CARS + 77, 3, 2
     roads = np.stack([road_samples(ISO8608Road("C", 20.0, 1.0, seed=i % 7), 0, 0.01, m, k) for i in range(n)])
     volts = np.random.default_rng(6).uniform(0, 2, (n, k))
     a = np.tile(car.initial_state(0.5), (n, 1))
     b = a.copy()
     out_a, out_b = np.empty((n, k, kernel.N_OUT)), np.empty((n, k, kernel.N_OUT))
-    bad = np.empty(n, dtype=np.int64)
+    bad_a, bad_b = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
     offsets = np.zeros(n, dtype=np.int64)
-    kernel._rollout_soa(0, n, a, volts, roads, offsets, 0.005, m, car.packed, out_a, bad)
-    kernel._rollout_block(0, n, b, volts, roads, offsets, 0.005, m, car.packed, out_b, bad)
+    blocks.rollout_soa(0, n, a, volts, roads, offsets, 0.005, m, car.packed, out_a, bad_a)  # one block, two chunks
+    one_car.rollout_serial(b, volts, roads, offsets, 0.005, m, car.packed, out_b, bad_b)
+    assert (bad_a == -1).all() and (bad_b == -1).all()
     _same_to_rounding(out_a, out_b)
     _same_to_rounding(a, b)
 

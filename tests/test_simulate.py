@@ -30,7 +30,7 @@ def test_result_record_and_csv(tmp_path):
     assert r.t.shape == (501,) and r.t[-1] == pytest.approx(0.5)
     np.testing.assert_allclose(r.sws, r.x_body - r.x_wheel)
     np.testing.assert_allclose(r.dtl, 160000 * (r.x_road - r.x_wheel))
-    np.testing.assert_allclose(r.damper_velocity, r.v_body - r.v_wheel)
+    np.testing.assert_allclose(r.sws_rate, r.v_body - r.v_wheel)
     # eq. 20: M_B·a_B = −k_s·SWS − f_d
     np.testing.assert_allclose(240 * r.a_body, -16000 * r.sws - r.damper_force, atol=1e-9)
     path = r.to_csv(tmp_path / "sub" / "run.csv")

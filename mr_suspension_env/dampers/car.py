@@ -86,7 +86,7 @@ def simulate_with_damper(
     names = model.state_names
     return SimulationResult(
         t=t, x_road=xr, x_body=xb, v_body=vb, a_body=(-ks * (xb - xw) - f) / mb, x_wheel=xw, v_wheel=vw,
-        sws=xb - xw, dtl=kt * (xr - xw), damper_force=f, damper_velocity=vb - vw,
+        sws=xb - xw, dtl=kt * (xr - xw), damper_force=f, sws_rate=vb - vw,
         voltage_command=np.full_like(t, voltage), voltage_filtered=s[names.index("U")] if "U" in names else zeros,
         y=s[names.index("y")] + xw if "y" in names else zeros, z=s[names.index("z")] if "z" in names else zeros,
     )

@@ -3,12 +3,13 @@ kernel's exact n = 2 stroke map), and the NRMSE against the measured force."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
-from .. import kernel
+from ..kernel.layout import N_PARAMS, pack_stroke_map
+from ..kernel.rates import internal_rate
+from ..kernel.rk4 import increment, weighted
+from ..kernel.stroke_map import bouc_wen_z
 from .records import Record
 
 STATELESS = ("bingham", "herschel_bulkley", "hysteretic_bingham", "hysteretic_bingham_mass")
@@ -20,13 +21,8 @@ SIGNED = {"f0"}
 
 
 def _riccati_params(A: float, beta: float, gamma: float) -> np.ndarray:
-    p = np.zeros(kernel.N_PARAMS)
-    b_pos, b_neg = beta + gamma, beta - gamma
-    p[kernel.P_A] = A
-    p[kernel.P_KPOS], p[kernel.P_WPOS] = math.sqrt(A / b_pos), math.sqrt(A * b_pos)
-    if b_neg != 0.0:
-        p[kernel.P_KNEG], p[kernel.P_WNEG] = math.sqrt(A / abs(b_neg)), math.sqrt(A * abs(b_neg))
-    p[kernel.P_BNEG_KIND] = math.copysign(1.0, b_neg) if b_neg != 0.0 else 0.0
+    p = np.zeros(N_PARAMS)
+    pack_stroke_map(p, A, beta, gamma)
     return p
 
 
@@ -35,35 +31,36 @@ def _z_along_stroke(x, p):
     """z of eq. 9 (n = 2) along the measured stroke, exactly: dz/dx is free of time."""
     z = np.zeros(x.size)
     for k in range(1, x.size):
-        z[k] = kernel.bouc_wen_z(z[k - 1], x[k] - x[k - 1], p)
+        z[k] = bouc_wen_z(z[k - 1], x[k] - x[k - 1], p)
     return z
 
 
 @njit(cache=True)
 def _modified_states(t, x, v, c0, c1, k0, alpha, p):
-    """(y, z) of eqs. 11–12 (n = 2) along the measured motion: RK4 on y and the internal stroke s per
-    sample interval, z from the exact stroke map at every stage (the kernel's scheme)."""
+    """(y, z) of eqs. 11–12 (n = 2) along the measured motion, the lower end fixed: the kernel's RK4
+    (``kernel.rk4``) on y and the internal stroke s per sample interval, the motion given at its start,
+    middle and end, z from the exact stroke map at every stage."""
     n = t.size
     y = np.zeros(n)
     z = np.zeros(n)
     inv = 1.0 / (c0 + c1)
     for k in range(n - 1):
         h = t[k + 1] - t[k]
+        h2 = 0.5 * h
         xm, vm = 0.5 * (x[k] + x[k + 1]), 0.5 * (v[k] + v[k + 1])
         y0, z0 = y[k], z[k]
-        yd1 = (alpha * z0 + c0 * v[k] + k0 * (x[k] - y0)) * inv
+        yd1 = internal_rate(x[k], v[k], 0.0, y0, z0, c0, c1, alpha, k0, inv)
         r1 = v[k] - yd1
-        z2 = kernel.bouc_wen_z(z0, 0.5 * h * r1, p)
-        yd2 = (alpha * z2 + c0 * vm + k0 * (xm - y0 - 0.5 * h * yd1)) * inv
+        yd2 = internal_rate(xm, vm, 0.0, y0 + h2 * yd1, bouc_wen_z(z0, h2 * r1, p), c0, c1, alpha, k0, inv)
         r2 = vm - yd2
-        z3 = kernel.bouc_wen_z(z0, 0.5 * h * r2, p)
-        yd3 = (alpha * z3 + c0 * vm + k0 * (xm - y0 - 0.5 * h * yd2)) * inv
+        yd3 = internal_rate(xm, vm, 0.0, y0 + h2 * yd2, bouc_wen_z(z0, h2 * r2, p), c0, c1, alpha, k0, inv)
         r3 = vm - yd3
-        z4 = kernel.bouc_wen_z(z0, h * r3, p)
-        yd4 = (alpha * z4 + c0 * v[k + 1] + k0 * (x[k + 1] - y0 - h * yd3)) * inv
+        yd4 = internal_rate(x[k + 1], v[k + 1], 0.0, y0 + h * yd3, bouc_wen_z(z0, h * r3, p), c0, c1, alpha, k0,
+                            inv)
         r4 = v[k + 1] - yd4
-        y[k + 1] = y0 + h / 6.0 * (yd1 + 2 * yd2 + 2 * yd3 + yd4)
-        z[k + 1] = kernel.bouc_wen_z(z0, h / 6.0 * (r1 + 2 * r2 + 2 * r3 + r4), p)
+        h6 = h / 6.0
+        y[k + 1] = y0 + increment(weighted(yd1, yd2, yd3), yd4, h6)
+        z[k + 1] = bouc_wen_z(z0, increment(weighted(r1, r2, r3), r4, h6), p)
     return y, z
 
 

@@ -1,0 +1,187 @@
+"""Batches of cars (from ``rollout.PARALLEL_MIN_CARS`` on), by blocks on all cores, each block in
+structure-of-arrays form so every RK4 stage is one loop over up to ``SOA_CARS`` cars that compiles to
+SIMD instructions.
+
+The loops need exp, log and atanh without library calls or branches (``branch_free``, within 4 ulp of
+the library's), so an MR car's trajectory differs from the one-car path's by rounding only; the cars
+whose z runs against their stroke (about one in five on a rough road) are gathered and mapped in a
+second SIMD loop (:func:`fix_z`). Passive cars take no z map and no exp: bit-identical to the one-car
+path.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .layout import KIND_MR, N_STATE, P_BNEG_KIND, P_KIND, P_KNEG, P_KPOS, P_SIGMA, P_WNEG, P_WPOS
+from .rates import coefficients, finite, hoisted, rates, record
+from .rk4 import add_twice, increment, stage
+from .stroke_map import bouc_wen_z, z_against_lanes, z_common
+
+# Rows of a block's scratch array W (one column per car). All of a block's data sit behind one
+# pointer, so the compiler can prove the loops over cars free of aliasing and emit SIMD code.
+# _S*: the previous stage's slopes; _K*: the weighted sums K1 + 2K2 + 2K3; _G*: gathered rare lanes.
+(_XB, _VB, _XW, _VW, _Y, _Z, _U, _AB, _AW, _YD, _R, _FD, _XRM, _XR1, _V, _UM, _UE, _ZS, _DS, _RARE,
+ _SVB, _SVW, _SAB, _SAW, _SYD, _KVB, _KVW, _KAB, _KAW, _KYD, _KR, _G0, _G1, _G2) = range(34)
+_ROWS = 34
+SOA_CARS = 256  # columns of W: a compile-time constant, so the compiler sees fixed row offsets
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _map_z(W, c, ds, kpos, wpos):
+    """The stage z of car c over stroke ds on the common branch; flags the car if it needs ``fix_z``."""
+    zs, rare = z_common(W[_Z, c], ds, kpos, wpos)
+    W[_ZS, c], W[_DS, c], W[_RARE, c] = zs, ds, 1.0 if rare else 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def fix_z(W, lanes, nb, p):
+    """The cars whose stage z is against its stroke (z·ds < 0): gathered into the first columns of rows
+    _G*, mapped there in one loop (SIMD) when β > γ, and written back; for β ≤ γ by ``bouc_wen_z`` one
+    at a time."""
+    n = 0
+    for c in range(nb):
+        if W[_RARE, c] != 0.0:
+            lanes[n] = c
+            n += 1
+    if p[P_BNEG_KIND] > 0.0:
+        for j in range(n):
+            c = lanes[j]
+            ds = W[_DS, c]
+            sign = math.copysign(1.0, ds)
+            W[_G0, j] = W[_Z, c] * sign
+            W[_G1, j] = ds * sign
+            W[_G2, j] = sign
+        k, w, kpos, wpos = p[P_KNEG], p[P_WNEG], p[P_KPOS], p[P_WPOS]
+        for j in range(n):
+            W[_G0, j] = z_against_lanes(W[_G0, j], W[_G1, j], W[_G2, j], k, w, kpos, wpos)
+        for j in range(n):
+            W[_ZS, lanes[j]] = W[_G0, j]
+    else:
+        for j in range(n):
+            c = lanes[j]
+            W[_ZS, c] = bouc_wen_z(W[_Z, c], W[_DS, c], p)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _middle_stage(W, nb, h2, h_next, kpos, wpos, q, mr):
+    """RK4's stage 2 or 3 for every car of a block: the slopes half a substep on along the previous
+    stage's (rows _S*), which they then replace; the sums (rows _K*) gain twice them; the next stage's
+    z is mapped over ``h_next`` times the new stroke rate."""
+    for c in range(nb):
+        vbn, vwn, ab, aw, yd, r = stage(mr, W[_XB, c], W[_VB, c], W[_XW, c], W[_VW, c], W[_Y, c],
+                                        (W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c]), h2,
+                                        W[_ZS, c], coefficients(W[_UM, c], q), W[_XRM, c], q)
+        W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c] = vbn, vwn, ab, aw, yd
+        W[_KVB, c] = add_twice(W[_KVB, c], vbn)
+        W[_KVW, c] = add_twice(W[_KVW, c], vwn)
+        W[_KAB, c] = add_twice(W[_KAB, c], ab)
+        W[_KAW, c] = add_twice(W[_KAW, c], aw)
+        W[_KYD, c] = add_twice(W[_KYD, c], yd)
+        W[_KR, c] = add_twice(W[_KR, c], r)
+        if mr:
+            _map_z(W, c, h_next * r, kpos, wpos)
+
+
+@njit(cache=True, error_model="numpy")
+def rollout_soa(i0, i1, states, volts, road, offsets, h, m, p, out, bad):
+    """Advance cars i0..i1−1 over all intervals, ``SOA_CARS`` at a time; bad[i] = first non-finite
+    interval of car i (its state then stays at the start of it), or −1."""
+    W = np.empty((_ROWS, SOA_CARS))
+    lanes = np.empty(SOA_CARS, dtype=np.int64)
+    for c0 in range(i0, i1, SOA_CARS):
+        _rollout_chunk(c0, min(c0 + SOA_CARS, i1), states, volts, road, offsets, h, m, p, out, bad, W, lanes)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _rollout_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, W, lanes):
+    """:func:`rollout_soa` on at most ``SOA_CARS`` cars, with the scratch array W: ``one_car.substep``'s
+    operations in its order, one loop over the cars per stage."""
+    nb = i1 - i0
+    mr = p[P_KIND] == KIND_MR
+    e_half = math.exp(-p[P_SIGMA] * 0.5 * h)
+    h2 = 0.5 * h
+    h6 = h / 6.0
+    q = hoisted(p)
+    kpos, wpos = p[P_KPOS], p[P_WPOS]
+    for c in range(nb):
+        i = i0 + c
+        bad[i] = -1
+        for k in range(N_STATE):
+            W[k, c] = states[i, k]
+        W[_ZS, c] = W[_Z, c]  # a passive car's z never changes
+    for c in range(nb):
+        ab, aw, yd, r, fd = rates(mr, W[_XB, c], W[_VB, c], W[_XW, c], W[_VW, c], W[_Y, c], W[_Z, c],
+                                  coefficients(W[_U, c], q), road[i0 + c, offsets[i0 + c]], q)
+        W[_AB, c], W[_AW, c], W[_YD, c], W[_R, c], W[_FD, c] = ab, aw, yd, r, fd
+    for kk in range(volts.shape[1]):
+        for j in range(m):
+            b = 2 * (kk * m + j)
+            for c in range(nb):
+                i = i0 + c
+                W[_XRM, c] = road[i, offsets[i] + b + 1]
+                W[_XR1, c] = road[i, offsets[i] + b + 2]
+                W[_V, c] = volts[i, kk]
+            for c in range(nb):  # stage 1 as the "previous stage" and the sums' first terms; stage 2's z
+                v = W[_V, c]
+                um = v + (W[_U, c] - v) * e_half
+                W[_UM, c] = um
+                W[_UE, c] = v + (um - v) * e_half
+                W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c] = (W[_VB, c], W[_VW, c], W[_AB, c],
+                                                                              W[_AW, c], W[_YD, c])
+                W[_KVB, c], W[_KVW, c], W[_KAB, c] = W[_VB, c], W[_VW, c], W[_AB, c]
+                W[_KAW, c], W[_KYD, c], W[_KR, c] = W[_AW, c], W[_YD, c], W[_R, c]
+                if mr:
+                    _map_z(W, c, h2 * W[_R, c], kpos, wpos)
+            if mr:
+                fix_z(W, lanes, nb, p)
+            _middle_stage(W, nb, h2, h2, kpos, wpos, q, mr)  # stage 2's slopes, stage 3's z
+            if mr:
+                fix_z(W, lanes, nb, p)
+            _middle_stage(W, nb, h2, h, kpos, wpos, q, mr)  # stage 3's slopes, stage 4's z
+            if mr:
+                fix_z(W, lanes, nb, p)
+            for c in range(nb):  # stage 4's slopes, the new state, its z
+                vb, vw, ue = W[_VB, c], W[_VW, c], W[_UE, c]
+                vb4, vw4, ab4, aw4, yd4, r4 = stage(
+                    mr, W[_XB, c], vb, W[_XW, c], vw, W[_Y, c],
+                    (W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c]), h, W[_ZS, c],
+                    coefficients(ue, q), W[_XR1, c], q,
+                )
+                W[_XB, c] = W[_XB, c] + increment(W[_KVB, c], vb4, h6)
+                W[_XW, c] = W[_XW, c] + increment(W[_KVW, c], vw4, h6)
+                W[_VB, c] = vb + increment(W[_KAB, c], ab4, h6)
+                W[_VW, c] = vw + increment(W[_KAW, c], aw4, h6)
+                W[_Y, c] = W[_Y, c] + increment(W[_KYD, c], yd4, h6)
+                W[_U, c] = ue
+                if mr:
+                    _map_z(W, c, increment(W[_KR, c], r4, h6), kpos, wpos)
+            if mr:
+                fix_z(W, lanes, nb, p)
+            for c in range(nb):  # rates at the new state (first-same-as-last)
+                W[_Z, c] = W[_ZS, c]
+                ab, aw, yd, r, fd = rates(mr, W[_XB, c], W[_VB, c], W[_XW, c], W[_VW, c], W[_Y, c], W[_Z, c],
+                                          coefficients(W[_U, c], q), W[_XR1, c], q)
+                W[_AB, c], W[_AW, c], W[_YD, c], W[_R, c], W[_FD, c] = ab, aw, yd, r, fd
+        for c in range(nb):  # end of the interval: keep the finite cars, flag the others
+            i = i0 + c
+            if bad[i] >= 0:
+                continue
+            if not finite(W[_XB, c], W[_VB, c], W[_XW, c], W[_VW, c], W[_Y, c], W[_Z, c], W[_AB, c], W[_AW, c]):
+                bad[i] = kk  # states[i] still holds the interval's start: the last finite state
+                continue
+            for k in range(N_STATE):
+                states[i, k] = W[k, c]
+            record(out[i, kk], W[_XB, c], W[_VB, c], W[_AB, c], W[_XW, c], W[_VW, c], W[_AW, c], W[_FD, c],
+                   W[_Y, c], W[_Z, c], W[_U, c], road[i, offsets[i] + 2 * (kk + 1) * m], p)
+
+
+@njit(cache=True, error_model="numpy", parallel=True)
+def rollout_parallel(states, volts, road, offsets, h, m, p, out, bad, n_blocks):
+    """:func:`rollout_soa` on ``n_blocks`` contiguous blocks of cars, one per thread at a time."""
+    n = states.shape[0]
+    for b in prange(n_blocks):
+        rollout_soa(b * n // n_blocks, (b + 1) * n // n_blocks, states, volts, road, offsets, h, m, p, out, bad)

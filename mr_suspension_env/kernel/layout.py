@@ -1,0 +1,35 @@
+"""Layouts the kernel shares with its callers: the packed parameter vector, the state, the output record."""
+
+from __future__ import annotations
+
+import math
+
+# Layout of the packed parameter vector (see ``quarter_car.QuarterCar.packed``).
+P_MB, P_MW, P_KS, P_KT, P_KIND, P_C, P_C0A, P_C0B, P_K0, P_C1A, P_C1B, P_K1 = range(12)
+P_ALA, P_ALB, P_A, P_SIGMA = range(12, 16)
+# Riccati constants of the exact z map: k = √(A/|b|), w = √(A·|b|) for b₊ = β+γ and b₋ = β−γ.
+P_KPOS, P_WPOS, P_KNEG, P_WNEG, P_BNEG_KIND = range(16, 21)
+P_INV_MB, P_INV_MW = 21, 22  # 1/M_B, 1/M_W: multiplications in the hot loop
+N_PARAMS = 23
+KIND_PASSIVE = 0.0
+KIND_MR = 1.0
+
+# State of one car: x_B, v_B, x_W, v_W, y, z, U (see the package docstring).
+N_STATE = 7
+# Columns of the per-interval output record (values at the end of each interval).
+OUTPUT_NAMES = (
+    "x_body", "v_body", "a_body", "x_wheel", "v_wheel", "a_wheel", "sws", "sws_rate",
+    "dtl", "damper_force", "y", "z", "voltage_filtered",
+)
+N_OUT = len(OUTPUT_NAMES)
+OUTPUT_INDEX = {name: i for i, name in enumerate(OUTPUT_NAMES)}  # column of each output
+
+
+def pack_stroke_map(p, A: float, beta: float, gamma: float) -> None:
+    """Write the exact z map's constants (A, the Riccati k and w of b₊ and b₋, b₋'s sign) into ``p``."""
+    b_pos, b_neg = beta + gamma, beta - gamma
+    p[P_A] = A
+    p[P_KPOS], p[P_WPOS] = math.sqrt(A / b_pos), math.sqrt(A * b_pos)
+    if b_neg != 0.0:
+        p[P_KNEG], p[P_WNEG] = math.sqrt(A / abs(b_neg)), math.sqrt(A * abs(b_neg))
+    p[P_BNEG_KIND] = math.copysign(1.0, b_neg) if b_neg != 0.0 else 0.0

@@ -1,0 +1,76 @@
+"""Few cars (``simulate``, the single env, a small vector env), one at a time with the state in
+registers: one trajectory is a serial chain of exp, division and multiply-adds, so latency rules and
+the library exp serves best."""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from .layout import KIND_MR, P_KIND, P_SIGMA
+from .rates import coefficients, finite, hoisted, rates, record
+from .rk4 import increment, stage, weighted
+from .stroke_map import bouc_wen_z
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def substep(xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1, v, xrm, xr1, h, e_half, mr, q, p):
+    """One RK4 substep of h (``rk4``) with command v held; xrm, xr1 the road at its middle and end.
+
+    (ab1, aw1, yd1, r1) are the rates at the start (first-same-as-last: the caller passes the rates
+    this function returned for the previous substep). Returns the new state and its rates, f_d included.
+    """
+    h2 = 0.5 * h
+    u_mid = v + (u - v) * e_half  # U is exact under the held command: U(τ) = v + (U₀ − v)·e^(−στ)
+    u_end = v + (u_mid - v) * e_half
+    coef_mid = coefficients(u_mid, q)
+    z2 = bouc_wen_z(z, h2 * r1, p) if mr else z
+    vb2, vw2, ab2, aw2, yd2, r2 = stage(mr, xb, vb, xw, vw, y, (vb, vw, ab1, aw1, yd1), h2, z2, coef_mid, xrm, q)
+    z3 = bouc_wen_z(z, h2 * r2, p) if mr else z
+    vb3, vw3, ab3, aw3, yd3, r3 = stage(mr, xb, vb, xw, vw, y, (vb2, vw2, ab2, aw2, yd2), h2, z3, coef_mid, xrm, q)
+    z4 = bouc_wen_z(z, h * r3, p) if mr else z
+    coef_end = coefficients(u_end, q)
+    vb4, vw4, ab4, aw4, yd4, r4 = stage(mr, xb, vb, xw, vw, y, (vb3, vw3, ab3, aw3, yd3), h, z4, coef_end, xr1, q)
+    h6 = h / 6.0
+    xb = xb + increment(weighted(vb, vb2, vb3), vb4, h6)
+    xw = xw + increment(weighted(vw, vw2, vw3), vw4, h6)
+    vb = vb + increment(weighted(ab1, ab2, ab3), ab4, h6)
+    vw = vw + increment(weighted(aw1, aw2, aw3), aw4, h6)
+    y = y + increment(weighted(yd1, yd2, yd3), yd4, h6)
+    if mr:
+        z = bouc_wen_z(z, increment(weighted(r1, r2, r3), r4, h6), p)
+    ab, aw, yd, r, fd = rates(mr, xb, vb, xw, vw, y, z, coef_end, xr1, q)
+    return xb, vb, xw, vw, y, z, u_end, ab, aw, yd, r, fd
+
+
+@njit(cache=True, error_model="numpy")
+def rollout_car(i, states, volts, road, offsets, h, m, p, out):
+    """Advance car i over all intervals. Returns the first non-finite interval, or −1; the car's state
+    then stays at the start of that interval."""
+    e_half = math.exp(-p[P_SIGMA] * 0.5 * h)
+    mr = p[P_KIND] == KIND_MR
+    q = hoisted(p)
+    xb, vb, xw, vw, y, z, u = (states[i, 0], states[i, 1], states[i, 2], states[i, 3], states[i, 4],
+                               states[i, 5], states[i, 6])
+    ab, aw, yd, r, fd = rates(mr, xb, vb, xw, vw, y, z, coefficients(u, q), road[i, offsets[i]], q)
+    for kk in range(volts.shape[1]):
+        for j in range(m):
+            base = offsets[i] + 2 * (kk * m + j)
+            xb, vb, xw, vw, y, z, u, ab, aw, yd, r, fd = substep(
+                xb, vb, xw, vw, y, z, u, ab, aw, yd, r, volts[i, kk], road[i, base + 1], road[i, base + 2], h, e_half,
+                mr, q, p,
+            )
+        if not finite(xb, vb, xw, vw, y, z, ab, aw):
+            return kk
+        states[i, 0], states[i, 1], states[i, 2], states[i, 3] = xb, vb, xw, vw
+        states[i, 4], states[i, 5], states[i, 6] = y, z, u
+        record(out[i, kk], xb, vb, ab, xw, vw, aw, fd, y, z, u, road[i, offsets[i] + 2 * (kk + 1) * m], p)
+    return -1
+
+
+@njit(cache=True, error_model="numpy")
+def rollout_serial(states, volts, road, offsets, h, m, p, out, bad):
+    """:func:`rollout_car` for every car; bad[i] its result."""
+    for i in range(states.shape[0]):
+        bad[i] = rollout_car(i, states, volts, road, offsets, h, m, p, out)

@@ -1,0 +1,67 @@
+"""The quarter car's right-hand side (eqs. 20–23 MR, eqs. 20, 21, 29 passive), its output record and the
+finiteness test, for one car; every rollout path calls these."""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from .layout import P_ALA, P_ALB, P_C, P_C0A, P_C0B, P_C1A, P_C1B, P_INV_MB, P_INV_MW, P_K0, P_K1, P_KS, P_KT
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def hoisted(p):
+    """The parameters the rates read, as a tuple: loops over cars keep them in registers."""
+    return (p[P_C0A], p[P_C0B], p[P_C1A], p[P_C1B], p[P_ALA], p[P_ALB], p[P_K0], p[P_K1], p[P_KS], p[P_KT],
+            p[P_INV_MB], p[P_INV_MW], p[P_C])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def coefficients(u, q):
+    """(c0, c1, α, 1/(c0 + c1)) at filtered voltage U (eqs. 25–27), q from :func:`hoisted`."""
+    c0 = q[0] + q[1] * u
+    c1 = q[2] + q[3] * u
+    return c0, c1, q[4] + q[5] * u, 1.0 / (c0 + c1)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def internal_rate(x, v, w, y, z, c0, c1, alpha, k0, inv):
+    """ẏ of the modified Bouc-Wen model (eq. 23; eq. 11 with w = 0): upper end at x moving at v, lower
+    end moving at w, internal node y, evolutionary variable z; inv = 1/(c0 + c1)."""
+    return (alpha * z + c0 * v + c1 * w + k0 * (x - y)) * inv
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def rates(mr, xb, vb, xw, vw, y, z, coef, xr, q):
+    """(a_B, a_W, ẏ, r, f_d) of one car: r = ẋ_B − ẏ is the internal stroke rate; coef from
+    :func:`coefficients` (read by MR cars only)."""
+    sws = xb - xw
+    if mr:
+        c0, c1, alpha, inv = coef
+        yd = internal_rate(xb, vb, vw, y, z, c0, c1, alpha, q[6], inv)
+        # The preload −k1·x0 of eq. 22 is constant and carried by the static equilibrium.
+        fd = c1 * (yd - vw) + q[7] * sws
+        r = vb - yd
+    else:
+        fd = q[12] * (vb - vw)  # eq. 29
+        yd = 0.0
+        r = 0.0
+    ab = (-q[8] * sws - fd) * q[10]
+    aw = (q[8] * sws + fd + q[9] * (xr - xw)) * q[11]
+    return ab, aw, yd, r, fd
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def finite(xb, vb, xw, vw, y, z, ab, aw) -> bool:
+    """Whether a car's state and accelerations are all finite (a diverged car is reported, never clipped)."""
+    return (math.isfinite(xb) and math.isfinite(vb) and math.isfinite(xw) and math.isfinite(vw)
+            and math.isfinite(y) and math.isfinite(z) and math.isfinite(ab) and math.isfinite(aw))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def record(o, xb, vb, ab, xw, vw, aw, fd, y, z, u, xr, p):
+    """Write the output record (:data:`layout.OUTPUT_NAMES`) of one car into ``o``."""
+    o[0], o[1], o[2], o[3], o[4], o[5] = xb, vb, ab, xw, vw, aw
+    o[6], o[7], o[8], o[9] = xb - xw, vb - vw, p[P_KT] * (xr - xw), fd
+    o[10], o[11], o[12] = y, z, u
