@@ -336,6 +336,137 @@ def write_results(study, algo: str, base: Mapping[str, Any], space: SearchSpace,
     return path
 
 
+@dataclass(frozen=True)
+class SweepSetup:
+    """What a worker needs, checked before anything is created (phase 1 of :func:`sweep`)."""
+
+    algo: str
+    n_trials: int
+    base: dict[str, Any]
+    space: SearchSpace
+    sampler: Any
+    pruner: Any
+    seed: int
+    run: Path
+    study_name: str
+    storage: str | None  # None: a SQLite file in the run folder
+
+
+def setup_sweep(algo: str, n_trials: int, *, storage: str | None, study_name: str | None, sampler: str, pruner: str,
+                seed: int, run_dir: str | Path | None, config_path: str | Path | None,
+                search_path: str | Path | None, n_envs: int | None, timesteps: int | None) -> SweepSetup:
+    """Load and check the base config and the search space; build the sampler and the pruner."""
+    if n_trials < 1:
+        raise SweepError(f"--n-trials must be positive, got {n_trials}")
+    base = load_hyperparameters(algo, config_path)
+    space = load_search_space(algo, search_path)
+    # --timesteps and --n-envs shape the trials only; the written config keeps the base config's values
+    overrides = {k: int(v) for k, v in (("n_timesteps", timesteps), ("n_envs", n_envs)) if v is not None}
+    if overrides:
+        space = SearchSpace(space.path, space.params, {**space.trial, **overrides}, space.tpe, space.median_pruner)
+    # every parameter at its first choice / low end must give a config train() accepts
+    trial_hyperparameters(algo, base, space, {p.name: p.choices[0] if p.choices else p.low for p in space.params})
+    return SweepSetup(algo, n_trials, base, space, make_sampler(sampler, seed, space), make_pruner(pruner, space), seed,
+                      Path(run_dir) if run_dir else Path("runs") / f"sweep_{algo}", study_name or f"{algo}-sweep",
+                      storage)
+
+
+def open_study(setup: SweepSetup, heartbeat: int):
+    """(study, storage, its URL): joined or created; a study started with another algorithm, base config or
+    search space is refused. The caller disposes the storage's engine."""
+    import optuna
+
+    if setup.storage is None:
+        setup.run.mkdir(parents=True, exist_ok=True)
+        url = f"sqlite:///{(setup.run / 'study.db').resolve()}"
+        storage = open_storage(url, heartbeat)
+    else:
+        url = setup.storage
+        storage = open_storage(url, heartbeat)  # before anything is created
+        setup.run.mkdir(parents=True, exist_ok=True)
+    try:
+        study = optuna.create_study(storage=storage, sampler=setup.sampler, pruner=setup.pruner,
+                                    study_name=setup.study_name, direction="maximize", load_if_exists=True)
+        # workers joining one study must train the same thing: same algorithm, base config and search space
+        identity = {"algo": setup.algo, "base_config": json.dumps(setup.base, sort_keys=True, default=str),
+                    "search_space": setup.space.describe()}
+        for key, value in identity.items():
+            stored = study.user_attrs.get(key)
+            if stored is None:
+                study.set_user_attr(key, value)
+            elif stored != value:
+                raise SweepError(f"study {setup.study_name!r} in {_redact(url)} was started with a different {key} "
+                                 f"({stored[:200]}); use another --study-name")
+    except BaseException:
+        storage.engine.dispose()
+        raise
+    return study, storage, url
+
+
+def make_objective(setup: SweepSetup, trials_dir: Path, worker: str):
+    """Optuna's objective: one ``train`` run per trial in ``trials_dir/trial_NNNN``, every validation
+    return reported (the pruner may stop it), the best one its score."""
+    import optuna
+
+    def objective(trial) -> float:
+        values = {p.name: p.sample(trial) for p in setup.space.params}
+        hp = trial_hyperparameters(setup.algo, setup.base, setup.space, values)
+        folder = trials_dir / f"trial_{trial.number:04d}"
+        trial.set_user_attr("worker", worker)
+        trial.set_user_attr("run_dir", str(folder.resolve()))
+        pruned = []
+
+        def after_eval(step: int, mean_return: float) -> bool:
+            trial.report(mean_return, step)
+            if trial.should_prune():
+                pruned.append(step)
+                return False
+            return True
+
+        s = train(setup.algo, seed=setup.seed, run_dir=folder, progress_bar=False, hyperparameters=hp,
+                  after_eval=after_eval)
+        if s["interrupted"]:
+            raise KeyboardInterrupt
+        if pruned:
+            raise optuna.TrialPruned(f"pruned at step {pruned[0]}")
+        if s["best_validation_return"] is None:
+            raise RuntimeError(f"trial {trial.number} produced no validation return")
+        return s["best_validation_return"]
+
+    return objective
+
+
+def run_trials(study, setup: SweepSetup, objective, url: str, worker: str, log) -> None:
+    """Run trials until the study holds ``n_trials`` finished ones (counting trials under way)."""
+    from optuna.study import MaxTrialsCallback
+    from optuna.trial import TrialState
+
+    before = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED)))
+    log(f"study {setup.study_name!r} on {_redact(url)}: {before} finished trial(s), target {setup.n_trials}; "
+        f"worker {worker}")
+    if before < setup.n_trials:  # a trial that diverges or raises fails alone; the sweep goes on
+        counted = (TrialState.COMPLETE, TrialState.PRUNED, TrialState.RUNNING)
+        study.optimize(objective, n_trials=setup.n_trials - before,
+                       callbacks=[MaxTrialsCallback(setup.n_trials, states=counted)],
+                       catch=(ValueError, RuntimeError, FloatingPointError))
+
+
+def summarise(study, setup: SweepSetup, trials_dir: Path, url: str, worker: str) -> dict[str, Any]:
+    """Write ``trials.csv`` and ``best_config.yml`` from the whole study; the worker's summary."""
+    import optuna
+
+    optuna.storages.fail_stale_trials(study)  # a killed worker's trial, if its heartbeat went stale meanwhile
+    config = write_results(study, setup.algo, setup.base, setup.space, trials_dir)
+    states: dict[str, int] = {}
+    for t in study.get_trials(deepcopy=False):
+        states[t.state.name] = states.get(t.state.name, 0) + 1
+    summary: dict[str, Any] = {"study": setup.study_name, "storage": _redact(url), "worker": worker, "states": states,
+                               "best_config": str(config) if config else None, "run_dir": str(trials_dir)}
+    if config is not None:
+        summary.update(best_trial=study.best_trial.number, best_value=study.best_value)
+    return summary
+
+
 def sweep(
     algo: str,
     n_trials: int,
@@ -355,94 +486,17 @@ def sweep(
 ) -> dict[str, Any]:
     """Join (or create) the study and run trials until it holds ``n_trials`` finished (complete or
     pruned) ones; returns a summary. Every trial trains with the same ``seed``, so trials differ by
-    their hyperparameters only."""
-    import optuna
-    from optuna.study import MaxTrialsCallback
-    from optuna.trial import TrialState
-
-    if n_trials < 1:
-        raise SweepError(f"--n-trials must be positive, got {n_trials}")
-    base = load_hyperparameters(algo, config_path)
-    space = load_search_space(algo, search_path)
-    # --timesteps and --n-envs shape the trials only; the written config keeps the base config's values
-    overrides = {k: int(v) for k, v in (("n_timesteps", timesteps), ("n_envs", n_envs)) if v is not None}
-    if overrides:
-        space = SearchSpace(space.path, space.params, {**space.trial, **overrides}, space.tpe, space.median_pruner)
-    # every parameter at its first choice / low end must give a config train() accepts
-    trial_hyperparameters(algo, base, space, {p.name: p.choices[0] if p.choices else p.low for p in space.params})
-    the_sampler = make_sampler(sampler, seed, space)
-    the_pruner = make_pruner(pruner, space)
-    run = Path(run_dir) if run_dir else Path("runs") / f"sweep_{algo}"
-    study_name = study_name or f"{algo}-sweep"
-    if storage is None:
-        run.mkdir(parents=True, exist_ok=True)
-        storage = f"sqlite:///{(run / 'study.db').resolve()}"
-        the_storage = open_storage(storage, heartbeat)
-    else:
-        the_storage = open_storage(storage, heartbeat)  # before anything is created
-        run.mkdir(parents=True, exist_ok=True)
+    their hyperparameters only. Phases: :func:`setup_sweep`, :func:`open_study`, :func:`run_trials`
+    (on :func:`make_objective`), :func:`summarise`."""
+    setup = setup_sweep(algo, n_trials, storage=storage, study_name=study_name, sampler=sampler, pruner=pruner,
+                        seed=seed, run_dir=run_dir, config_path=config_path, search_path=search_path, n_envs=n_envs,
+                        timesteps=timesteps)
+    study, the_storage, url = open_study(setup, heartbeat)
     try:  # the database engine's connections are closed on every path (a finished sweep, an error, Ctrl-C)
-        study = optuna.create_study(storage=the_storage, sampler=the_sampler, pruner=the_pruner, study_name=study_name,
-                                    direction="maximize", load_if_exists=True)
-        # workers joining one study must train the same thing: same algorithm, base config and search space
-        identity = {"algo": algo, "base_config": json.dumps(base, sort_keys=True, default=str),
-                    "search_space": space.describe()}
-        for key, value in identity.items():
-            stored = study.user_attrs.get(key)
-            if stored is None:
-                study.set_user_attr(key, value)
-            elif stored != value:
-                raise SweepError(f"study {study_name!r} in {_redact(storage)} was started with a different {key} "
-                                 f"({stored[:200]}); use another --study-name")
-        trials_dir = run / study_name
+        trials_dir = setup.run / setup.study_name
         trials_dir.mkdir(exist_ok=True)
         worker = f"{socket.gethostname()}:{os.getpid()}"
-        counted = (TrialState.COMPLETE, TrialState.PRUNED, TrialState.RUNNING)
-
-        def objective(trial) -> float:
-            values = {p.name: p.sample(trial) for p in space.params}
-            hp = trial_hyperparameters(algo, base, space, values)
-            folder = trials_dir / f"trial_{trial.number:04d}"
-            trial.set_user_attr("worker", worker)
-            trial.set_user_attr("run_dir", str(folder.resolve()))
-            pruned = []
-
-            def after_eval(step: int, mean_return: float) -> bool:
-                trial.report(mean_return, step)
-                if trial.should_prune():
-                    pruned.append(step)
-                    return False
-                return True
-
-            s = train(algo, seed=seed, run_dir=folder, progress_bar=False, hyperparameters=hp, after_eval=after_eval)
-            if s["interrupted"]:
-                raise KeyboardInterrupt
-            if pruned:
-                raise optuna.TrialPruned(f"pruned at step {pruned[0]}")
-            if s["best_validation_return"] is None:
-                raise RuntimeError(f"trial {trial.number} produced no validation return")
-            return s["best_validation_return"]
-
-        def finished() -> int:
-            return len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED)))
-
-        before = finished()
-        log(f"study {study_name!r} on {_redact(storage)}: {before} finished trial(s), target {n_trials}; "
-            f"worker {worker}")
-        if before < n_trials:  # a trial that diverges or raises fails alone; the sweep goes on
-            study.optimize(objective, n_trials=n_trials - before,
-                           callbacks=[MaxTrialsCallback(n_trials, states=counted)],
-                           catch=(ValueError, RuntimeError, FloatingPointError))
-        optuna.storages.fail_stale_trials(study)  # a killed worker's trial, if its heartbeat went stale meanwhile
-        config = write_results(study, algo, base, space, trials_dir)
-        states = {}
-        for t in study.get_trials(deepcopy=False):
-            states[t.state.name] = states.get(t.state.name, 0) + 1
-        summary: dict[str, Any] = {"study": study_name, "storage": _redact(storage), "worker": worker,
-                                   "states": states, "best_config": str(config) if config else None,
-                                   "run_dir": str(trials_dir)}
-        if config is not None:
-            summary.update(best_trial=study.best_trial.number, best_value=study.best_value)
+        run_trials(study, setup, make_objective(setup, trials_dir, worker), url, worker, log)
+        return summarise(study, setup, trials_dir, url, worker)
     finally:
         the_storage.engine.dispose()
-    return summary

@@ -108,8 +108,8 @@ class CarBatch:
             self.sos = wk_sos(cfg["control_frequency"])
             self.wk_zi = np.zeros((self.sos.shape[0], n, 2))
         # Each term's record column (under Wk weighting, the body acceleration's is the weighted one).
-        self._term_cols = np.array([WEIGHTED_ACC if self.wk and t.source == "a_body" else _K[t.source]
-                                    for t in terms])
+        term_cols = np.array([WEIGHTED_ACC if self.wk and t.source == "a_body" else _K[t.source] for t in terms])
+        self._reward_layout = (term_cols, self.weights, self.scales)
         self._build_observation_layout()
         self.obs = np.zeros((n, self.obs_low.size), dtype=np.float32)
         self.terms = np.zeros((n, len(terms)))
@@ -183,9 +183,9 @@ class CarBatch:
             a = self.record[:, 0, _K["a_body"]]
             out, self.wk_zi = signal.sosfilt(self.sos, a[:, None], axis=1, zi=self.wk_zi)
             self.a_weighted[:] = out[:, 0]
-        n_bad = _finish_step(self.record, self.road_buf, self.offsets, self.steps, self._bad, 2 * self.m,
-                             self.preview, self.buf_len, self._obs_layout, self._term_cols, self.weights, self.scales,
-                             self.obs, self.terms, self.reward, self._refill_due)
+        n_bad = _finish_step(self.record, self._bad, self.steps,
+                             (self.road_buf, self.offsets, 2 * self.m, self.preview, self.buf_len), self._obs_layout,
+                             self._reward_layout, (self.obs, self.terms, self.reward), self._refill_due)
         return np.nonzero(self._bad >= 0)[0] if n_bad else _NO_CARS
 
     def divergence_message(self, i: int) -> str:
@@ -238,11 +238,15 @@ def _observe_into(record, road_buf, offsets, idx, layout, two_m, obs):
 
 
 @njit(cache=True, error_model="numpy")
-def _finish_step(record, road_buf, offsets, steps, bad, two_m, preview, buf_len, obs_layout, term_cols, weights, scales,
-                 obs, terms, reward, refill_due):
+def _finish_step(record, bad, steps, road, obs_layout, reward_layout, out, refill_due):
     """After a kernel step: move each car's road window on, write observations, reward terms
-    (weight·(column/scale)², ``term_cols``) and rewards, and flag the cars whose next step (with its
-    preview) would run past the road buffer. Returns the number of non-finite cars."""
+    (weight·(column/scale)²) and rewards, and flag the cars whose next step (with its preview) would run
+    past the road buffer. road = (buffer, offsets, 2·substeps, preview steps, buffer length);
+    reward_layout = (each term's record column, weights, scales); out = (obs, terms, reward).
+    Returns the number of non-finite cars."""
+    road_buf, offsets, two_m, preview, buf_len = road
+    term_cols, weights, scales = reward_layout
+    obs, terms, reward = out
     n = record.shape[0]
     n_bad = 0
     need = two_m * (1 + preview) + 1

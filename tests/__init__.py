@@ -1,0 +1,1 @@
+"""Tests of mr-suspension-env (pytest; tests/agents for the application layer)."""

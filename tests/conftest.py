@@ -1,3 +1,5 @@
+"""Test settings: plots draw off-screen (the Agg backend), so the suite runs without a display."""
+
 import os
 
 import matplotlib

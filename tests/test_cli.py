@@ -1,3 +1,5 @@
+"""The mr-suspension command line: every subcommand, its outputs and its errors."""
+
 import subprocess
 import sys
 

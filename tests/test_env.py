@@ -1,3 +1,5 @@
+"""MRQuarterCar-v0, the single env: Gymnasium's checker, spaces, episodes, bad input."""
+
 import copy
 import pickle
 import subprocess

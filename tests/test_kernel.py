@@ -1,3 +1,5 @@
+"""The physics kernel: the exact stroke map, the rates, and the one-car and block paths."""
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp

@@ -1,3 +1,5 @@
+"""ISO 2631-1 Wk weighting, a_w and VDV against the standard's values, and the episode metrics."""
+
 import math
 
 import numpy as np

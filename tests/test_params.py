@@ -1,3 +1,5 @@
+"""Table 1 parameters, the derived quantities, and the parameters' validation."""
+
 import math
 
 import pytest

@@ -1,3 +1,5 @@
+"""Frequency responses: the passive car against its transfer function, the MR car at 2 V, bad input."""
+
 import numpy as np
 import pytest
 

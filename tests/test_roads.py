@@ -1,3 +1,5 @@
+"""ISO 8608 roads, bumps and the training road sampler."""
+
 import itertools
 
 import numpy as np

@@ -1,3 +1,5 @@
+"""simulate(): rest on a flat road, records and CSV, held voltages, the passive steady state, bad input."""
+
 import csv
 import math
 

@@ -1,3 +1,5 @@
+"""The native vector env: batched spaces, autoreset against the single env, modes, bad input, SB3."""
+
 import gymnasium as gym
 import numpy as np
 import pytest

@@ -1,0 +1,1 @@
+"""Tests of the agents package: baselines, training, sweeps, evaluation."""

@@ -1,3 +1,5 @@
+"""The classic control laws: their decisions, tuning and the shipped tuned values."""
+
 import math
 
 import gymnasium as gym

@@ -1,3 +1,5 @@
+"""evaluate.py: the fixed suite, every policy kind, the report and its bad inputs."""
+
 import csv
 import io
 import json

@@ -1,3 +1,5 @@
+"""train.py: runs, resume, Ctrl-C, configs, and bad flags and files."""
+
 import json
 import subprocess
 import sys

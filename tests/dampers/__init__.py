@@ -1,0 +1,1 @@
+"""Tests of the damper models of the paper (mr_suspension_env.dampers)."""
