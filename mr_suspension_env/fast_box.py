@@ -1,10 +1,11 @@
 """A ``gymnasium.spaces.Box`` whose ``sample()`` is fast for fully bounded float boxes.
 
 Gymnasium's generic ``Box.sample`` classifies every coordinate (bounded, half-bounded, unbounded) on
-each call and costs ~18 µs, more than a whole step of this env. For a float box bounded on both sides
-it draws ``np_random.uniform(low, high)``: this class draws exactly that, from the same generator in
-the same order, so samples are identical; with the same bound on every coordinate (as here) it passes
-the bounds as scalars, which numpy's ``Generator.uniform`` handles in ~1 µs instead of ~7 µs.
+each call, which costs more than a whole step of this env (README's speed table, benchmarks/). For a
+float box bounded on both sides it draws ``np_random.uniform(low, high)``: this class draws exactly
+that, from the same generator in the same order, so samples are identical; with the same bound on
+every coordinate (as here) it passes the bounds as scalars, which numpy's ``Generator.uniform``
+handles several times faster than arrays.
 """
 
 from __future__ import annotations

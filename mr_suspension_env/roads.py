@@ -198,7 +198,7 @@ BANK_SEED = 8608
 def unit_profile_bank(waviness: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
     """(height, slope) of one long periodic ISO 8608 profile with G_d(n0) = 1 m³, on the bank grid.
 
-    Shared by every :class:`ISO8608BankRoad` of that waviness in this process (built once, ~0.1 s):
+    Shared by every :class:`ISO8608BankRoad` of that waviness in this process (built once, by an FFT):
     a class only scales it by √G_d(n0), and an episode reads a window of it at its own offset.
     Slopes come from the same spectrum, exactly, for the Hermite interpolation.
     """
