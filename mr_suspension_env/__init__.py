@@ -25,17 +25,19 @@ __all__ = [
 
 
 def _register() -> None:
-    """Register MRQuarterCar-v0 once (safe under re-import, e.g. in subprocess workers)."""
+    """Register MRQuarterCar-v0 and -v1 once (safe under re-import, e.g. in subprocess workers)."""
     from gymnasium.envs.registration import register, registry
 
-    if "MRQuarterCar-v0" not in registry:
-        register(
-            id="MRQuarterCar-v0",
-            entry_point="mr_suspension_env.env:MRQuarterCarEnv",
-            vector_entry_point="mr_suspension_env.vector_env:MRQuarterCarVectorEnv",
-            # no TimeLimit: the env truncates itself after episode_duration × control_frequency steps, so a
-            # config with another rate or duration keeps its episode length
-        )
+    for version, env, vector in (("v0", "MRQuarterCarEnv", "MRQuarterCarVectorEnv"),
+                                 ("v1", "MRQuarterCarV1Env", "MRQuarterCarV1VectorEnv")):
+        if f"MRQuarterCar-{version}" not in registry:
+            register(
+                id=f"MRQuarterCar-{version}",
+                entry_point=f"mr_suspension_env.env:{env}",
+                vector_entry_point=f"mr_suspension_env.vector_env:{vector}",
+                # no TimeLimit: the env truncates itself after episode_duration × control_frequency steps, so
+                # a config with another rate or duration keeps its episode length
+            )
 
 
 _register()

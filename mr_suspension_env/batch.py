@@ -18,7 +18,7 @@ from scipy import signal
 from . import contract, kernel
 from .config import episode_steps
 from .metrics import wk_sos
-from .params import MRDamperParams, PassiveDamperParams, VehicleParams
+from .params import ChassisLimits, MRDamperParams, PassiveDamperParams, VehicleParams
 from .quarter_car import QuarterCar
 from .roads import PAPER_ROADS, Road, RoadSampler, fill_samples, make_road
 
@@ -52,6 +52,8 @@ def build_car(cfg: Mapping[str, Any]) -> QuarterCar:
         damper=cfg["damper"],
         mr=MRDamperParams(**cfg["mr_damper"]),
         passive=PassiveDamperParams(**cfg["passive_damper"]),
+        limits=ChassisLimits(**cfg["limits"]),
+        split_reversals=cfg["split_reversals"],
     )
 
 
@@ -123,7 +125,7 @@ class CarBatch:
         obs_cfg = self.cfg["observation"]
         channels = contract.observation_channels(obs_cfg)
         car = self.car
-        bounds = [contract.channel_bounds(c, car.v_min, car.v_max, car.mr.z_max) for c in channels]
+        bounds = [contract.channel_bounds(c, car) for c in channels]
         previews = [f"road_preview_{k}" for k in range(1, self.preview + 1)]
         self.obs_names = tuple(c.name for c in channels) + tuple(previews)
         self.obs_units = tuple(c.unit for c in channels) + ("m",) * self.preview

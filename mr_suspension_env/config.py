@@ -15,7 +15,7 @@ from typing import Any
 
 from . import contract
 from .checks import finite_number
-from .params import SWS_LIMIT, MRDamperParams, PassiveDamperParams, VehicleParams
+from .params import SWS_LIMIT, V1_LIMITS, ChassisLimits, MRDamperParams, PassiveDamperParams, VehicleParams
 from .quarter_car import DAMPER_NAMES, QuarterCar
 from .roads import ISO8608_CLASSES, RoadSampler
 
@@ -28,8 +28,22 @@ def episode_steps(cfg: Mapping[str, Any]) -> int:
     return max(1, round(cfg["episode_duration"] * cfg["control_frequency"]))
 
 
-def default_config() -> dict[str, Any]:
-    """Every configuration key with its default value."""
+MODELS = ("v0", "v1")
+
+
+def default_config(model: str = "v0") -> dict[str, Any]:
+    """Every configuration key with its default value, for ``MRQuarterCar-v0`` (the paper's car) or
+    ``-v1`` (tire lift-off, suspension stops, substeps split at kinks: ``ChassisLimits``)."""
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {', '.join(MODELS)}, got {model!r}")
+    cfg = _defaults()
+    if model == "v1":
+        cfg["limits"] = {f.name: getattr(V1_LIMITS, f.name) for f in fields(ChassisLimits)}
+        cfg["split_reversals"] = True
+    return cfg
+
+
+def _defaults() -> dict[str, Any]:
     return {
         "damper": "mr",  # "mr" or "passive" (the passive car ignores the action)
         "control_frequency": 100.0,  # Hz, policy rate; the command is held over each control step
@@ -61,10 +75,13 @@ def default_config() -> dict[str, Any]:
         "vehicle": {},  # overrides of VehicleParams fields
         "mr_damper": {},  # overrides of MRDamperParams fields, or "measured" / a current-dependent fit JSON
         "passive_damper": {},  # overrides of PassiveDamperParams fields
+        "limits": {},  # overrides of ChassisLimits fields (tire lift-off, stops); none in v0
+        "split_reversals": False,  # substeps crossing a kink (stroke reversal, lift-off, stop) taken in two pieces
     }
 
 
-_PARAM_SECTIONS = {"vehicle": VehicleParams, "mr_damper": MRDamperParams, "passive_damper": PassiveDamperParams}
+_PARAM_SECTIONS = {"vehicle": VehicleParams, "mr_damper": MRDamperParams, "passive_damper": PassiveDamperParams,
+                   "limits": ChassisLimits}
 _FREE_FORM = {"road"}  # validated by roads_from_spec when used
 
 
@@ -187,8 +204,11 @@ def validate_config(cfg: Mapping[str, Any]) -> None:
             cls(**cfg[section])
         except (TypeError, ValueError) as exc:
             raise ValueError(f"config {section!r}: {exc}") from None
+    if not isinstance(cfg["split_reversals"], bool):
+        raise ValueError(f"config 'split_reversals' must be true or false, got {cfg['split_reversals']!r}")
     car = QuarterCar(vehicle=VehicleParams(**cfg["vehicle"]), damper=cfg["damper"],
-                     mr=MRDamperParams(**cfg["mr_damper"]), passive=PassiveDamperParams(**cfg["passive_damper"]))
+                     mr=MRDamperParams(**cfg["mr_damper"]), passive=PassiveDamperParams(**cfg["passive_damper"]),
+                     limits=ChassisLimits(**cfg["limits"]), split_reversals=cfg["split_reversals"])
     m = int(cfg["substeps"])
     car.check_substep(1.0 / (cfg["control_frequency"] * m),
                       f"config 'substeps' ({m} at control_frequency {cfg['control_frequency']!r} Hz)")

@@ -8,11 +8,13 @@ quantity); tests/test_contract.py adds one of each that way.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from .kernel.layout import OUTPUT_NAMES
+from .params import GRAVITY
 
 
 @dataclass(frozen=True)
@@ -20,9 +22,11 @@ class Channel:
     """One observation entry.
 
     ``source``: the kernel output column it reads (``kernel.OUTPUT_NAMES``), or ``"road"`` (the road
-    height now). ``bound``: the symmetric bound, or ``"voltage"`` ([v_min, v_max] of the car) or
-    ``"z_max"`` (±z_max of the MR damper). ``group``: ``"sensor"`` (always there; sensor noise applies),
-    or the ``config["observation"]`` switch that adds it (``"full_state"``, ``"damper_force"``).
+    height now). ``bound``: the symmetric bound, or ``"voltage"`` ([v_min, v_max] of the car),
+    ``"z_max"`` (±z_max of the MR damper) or ``"travel"`` (±TRAVEL_BOUND without stops; with stops the
+    stroke plus the penetration at which they hold ``STOP_BOUND_G`` on the body). ``group``: ``"sensor"`` (always
+    there; sensor noise applies), or the ``config["observation"]`` switch that adds it (``"full_state"``,
+    ``"damper_force"``).
     """
 
     name: str
@@ -38,7 +42,7 @@ class Channel:
 # Order is the observation's order (the road channels last); road previews (``preview_steps``) follow.
 OBSERVATION_CHANNELS = (
     Channel("a_body", "body acceleration a_B", "m/s²", 2000.0, "a_body", "sensor"),
-    Channel("sws", "SWS = x_B − x_W", "m", 5.0, "sws", "sensor"),
+    Channel("sws", "SWS = x_B − x_W", "m", "travel", "sws", "sensor"),
     Channel("sws_rate", "SWS rate v_B − v_W (the damper's velocity)", "m/s", 200.0, "sws_rate", "sensor"),
     Channel("v_body", "body velocity", "m/s", 100.0, "v_body", "sensor"),
     Channel("a_wheel", "wheel acceleration", "m/s²", 20000.0, "a_wheel", "sensor"),
@@ -51,6 +55,10 @@ OBSERVATION_CHANNELS = (
     Channel("damper_force", "damper force f_d", "N", 1e6, "damper_force", "damper_force"),
     Channel("x_road", "road height x_r", "m", 20.0, "road", "full_state"),
 )
+TRAVEL_BOUND = 5.0  # m, suspension travel without stops (the paper's car)
+# With stops the travel bound is where they hold this many g on the body: 0.85 m with v1's defaults,
+# 2.4x the largest travel seen over 768 cars x 1000 bang-bang steps on class H at 40 m/s (0.36 m).
+STOP_BOUND_G = 1000.0
 PREVIEW_BOUND = 20.0  # m, each road preview sample (``road_preview_k``: the road height k control steps on)
 
 
@@ -81,7 +89,7 @@ REWARD_TERMS = (
 )
 
 # Info entries read from the kernel record (both envs; each env adds voltage, time and reward_terms).
-INFO_CHANNELS = ("a_body", "sws", "dtl", "damper_force", "sws_rate", "voltage_filtered")
+INFO_CHANNELS = ("a_body", "sws", "dtl", "damper_force", "sws_rate", "voltage_filtered", "stop_force", "airborne")
 
 
 def _check_sources() -> None:
@@ -119,18 +127,25 @@ def observation_names(obs_cfg: Mapping[str, Any]) -> tuple[str, ...]:
     return tuple(c.name for c in observation_channels(obs_cfg)) + tuple(previews)
 
 
-def channel_bounds(channel: Channel, v_min: float, v_max: float, z_max: float) -> tuple[float, float]:
-    """(low, high) of a channel for a car with command range [v_min, v_max] and Bouc-Wen bound z_max."""
+def channel_bounds(channel: Channel, car: Any) -> tuple[float, float]:
+    """(low, high) of a channel for a ``QuarterCar``."""
     if channel.bound == "voltage":  # the passive car's U stays 0, inside the same box
-        return v_min, v_max
+        return car.v_min, car.v_max
     if channel.bound == "z_max":
-        return -z_max, z_max
+        return -car.mr.z_max, car.mr.z_max
+    if channel.bound == "travel":
+        lim = car.limits
+        if not lim.has_stops:
+            return -TRAVEL_BOUND, TRAVEL_BOUND
+        travel = lim.stop_stroke + math.sqrt(STOP_BOUND_G * car.vehicle.body_mass * GRAVITY / lim.stop_stiffness)
+        return -travel, travel
     return -float(channel.bound), float(channel.bound)
 
 
 def _bound_text(channel: Channel) -> str:
     if isinstance(channel.bound, str):
-        return {"voltage": "[v_min, v_max]", "z_max": "±z_max"}[channel.bound]
+        travel = f"±{TRAVEL_BOUND:g} (with stops: the stroke + where they hold {STOP_BOUND_G:g} g)"
+        return {"voltage": "[v_min, v_max]", "z_max": "±z_max", "travel": travel}[channel.bound]
     return f"±{channel.bound:g}"
 
 

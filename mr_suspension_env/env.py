@@ -100,18 +100,19 @@ class MRQuarterCarEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}  # noqa: RUF012
+    MODEL = "v0"  # which car: config.default_config(MODEL)
 
     def __init__(self, config: dict[str, Any] | None = None, render_mode: str | None = None) -> None:
-        self.config = merge_config(default_config(), config)
+        self.config = merge_config(default_config(self.MODEL), config)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
         self.render_mode = render_mode
         self._setup()
         self._renderer = None
 
-    @staticmethod
-    def default_config() -> dict[str, Any]:
-        return default_config()
+    @classmethod
+    def default_config(cls) -> dict[str, Any]:
+        return default_config(cls.MODEL)
 
     def _setup(self) -> None:
         self._batch = CarBatch(self.config, 1)
@@ -189,10 +190,34 @@ class MRQuarterCarEnv(gym.Env):
             self._renderer = None
 
 
+class MRQuarterCarV1Env(MRQuarterCarEnv):
+    """``MRQuarterCar-v1``: ``MRQuarterCar-v0`` with a car that can leave the road and hit its stops.
+
+    The same spaces, reward and arguments as v0 (below), with these defaults (``config.default_config("v1")``,
+    ``params.ChassisLimits``): the tire only pushes (its force max(0, (M_B + M_W)·g + k_t·(x_r − x_W));
+    DTL ≥ −(M_B + M_W)·g, the wheel flies when it leaves the road); progressive stops k·δ² past ±0.08 m of
+    suspension travel (the rattle limit of the reward); a substep crossing a kink of the model (a stroke
+    reversal of the damper, lift-off or touchdown, a stop) is taken in two pieces split at the kink.
+    `info` adds nothing new: `stop_force` (the stops' force on the body) and `airborne` (1 while the
+    tire is off the road) are there in v0 too, where `airborne` marks the instants the paper's
+    two-sided tire pulls the wheel down harder than the static load, states a real car cannot have.
+    The sensor entry `sws` is bounded by the stops: ±(stroke + the penetration at which they hold
+    1000 g on the body), 0.85 m by default, 2.4× the most seen on class H at 40 m/s.
+
+    ## Version History
+
+    * v1: one-sided tire, suspension stops, substeps split at kinks.
+    * v0: the paper's car.
+    """
+
+    MODEL = "v1"
+
+
 # The spaces' tables come from the contract, so the docstring cannot drift from the env.
 MRQuarterCarEnv.__doc__ = MRQuarterCarEnv.__doc__.replace(
     "{contract_tables}", textwrap.indent(contract.markdown(), "    ").lstrip()
 )
+MRQuarterCarV1Env.__doc__ += "\n    ---\n" + MRQuarterCarEnv.__doc__
 
 
 def _single_action(action) -> float:

@@ -69,6 +69,43 @@ class VehicleParams:
 
 
 @dataclass(frozen=True)
+class ChassisLimits:
+    """Where the car stops being the paper's linear model (``MRQuarterCar-v1``).
+
+    ``tire_lift_off``: the tire only pushes. Coordinates stay about static equilibrium, where the tire
+    carries the static load (M_B + M_W)·g; its force is max(0, (M_B + M_W)·g + k_t·(x_r − x_W)), so
+    DTL, the change about static, is at least −(M_B + M_W)·g, reached when the wheel leaves the road
+    (it then flies under gravity and the suspension forces). ``stop_stroke``: the ± travel from static
+    equilibrium at which progressive elastomer stops engage, bump (compression) and rebound
+    (extension) alike, with force ``stop_stiffness``·δ² for a penetration δ: smooth (C¹) at contact, so
+    RK4 keeps its order, and by default stiff enough to hold 10 g on the body within 8 cm past contact,
+    soft enough that the default 5 ms substep resolves the wheel on it (|λh| < 1 up to 8 cm).
+    The default stroke is the rattle space the reward and the metrics use (``SWS_LIMIT``); a car's
+    suspension travel, not the damper's own: the RD-1005 (extended length 20.83 cm in the paper) is a
+    laboratory damper with about 53 mm of stroke in all (LORD's bulletin for the RD-1005-3), far
+    shorter than a car's. The defaults of this class are v0's: the tire pulls and nothing stops the
+    travel, as in the paper (``V1_LIMITS`` holds v1's).
+    """
+
+    tire_lift_off: bool = False
+    stop_stroke: float = math.inf  # m, ± travel to the stops; inf: no stops
+    stop_stiffness: float = 4e6  # N/m², F = k·δ²: 10 kN at 5 cm, 10 g on the 240 kg body (23.5 kN) at 7.7 cm
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.tire_lift_off, bool):
+            raise ValueError(f"ChassisLimits.tire_lift_off must be true or false, got {self.tire_lift_off!r}")
+        stroke = self.stop_stroke
+        if isinstance(stroke, bool) or not isinstance(stroke, (int, float)) or math.isnan(stroke) or stroke <= 0:
+            raise ValueError(f"ChassisLimits.stop_stroke must be a positive number of metres (inf: no stops), "
+                             f"got {stroke!r}")
+        check_fields(self, positive=("stop_stiffness",), finite=())
+
+    @property
+    def has_stops(self) -> bool:
+        return math.isfinite(self.stop_stroke)
+
+
+@dataclass(frozen=True)
 class PassiveDamperParams:
     """Conventional viscous damper, eq. 29: f_d = c·(ẋ_B − ẋ_W)."""
 
@@ -145,6 +182,9 @@ class MRDamperParams:
         if not math.isfinite(value) or not (self.v_min <= value <= self.v_max):
             raise ValueError(f"{what} must be finite and within [{self.v_min}, {self.v_max}] V, got {v!r}")
         return value
+
+
+V1_LIMITS = ChassisLimits(tire_lift_off=True, stop_stroke=SWS_LIMIT)  # MRQuarterCar-v1's car
 
 
 def as_dict(params: object) -> dict[str, float]:

@@ -20,7 +20,7 @@ import numpy as np
 from . import kernel
 from .kernel import layout
 from .kernel.layout import pack_stroke_map
-from .params import MRDamperParams, PassiveDamperParams, VehicleParams
+from .params import ChassisLimits, MRDamperParams, PassiveDamperParams, VehicleParams
 
 DAMPER_NAMES = ("mr", "passive")
 DEFAULT_MAX_SUBSTEP = 0.005  # s; the accuracy tests hold at this substep (see tests/test_accuracy.py)
@@ -28,16 +28,27 @@ DEFAULT_MAX_SUBSTEP = 0.005  # s; the accuracy tests hold at this substep (see t
 
 @dataclass(frozen=True)
 class QuarterCar:
-    """A quarter car: vehicle parameters and one damper (``"mr"`` or ``"passive"``)."""
+    """A quarter car: vehicle parameters and one damper (``"mr"`` or ``"passive"``).
+
+    ``limits``: tire lift-off and suspension stops (default: none, the paper's linear car, v0).
+    ``split_reversals``: take a substep whose internal stroke reverses inside it in two pieces, split at
+    the reversal (``kernel.one_car.in_two_pieces``): every sample within 1 % of its channel's peak on a
+    rough road with a bang-bang command (8 % without), at some cost in speed. v0 keeps the one-piece
+    scheme, so its trajectories stay bit-for-bit what they were; v1 splits.
+    """
 
     vehicle: VehicleParams = field(default_factory=VehicleParams)
     damper: str = "mr"
     mr: MRDamperParams = field(default_factory=MRDamperParams)
     passive: PassiveDamperParams = field(default_factory=PassiveDamperParams)
+    limits: ChassisLimits = field(default_factory=ChassisLimits)
+    split_reversals: bool = False
 
     def __post_init__(self) -> None:
         if self.damper not in DAMPER_NAMES:
             raise ValueError(f"unknown damper {self.damper!r}; choose one of {', '.join(DAMPER_NAMES)}")
+        if not isinstance(self.split_reversals, bool):
+            raise ValueError(f"split_reversals must be true or false, got {self.split_reversals!r}")
         if self.damper == "mr" and self.mr.n != 2.0:
             # The exact stroke map of the kernel is the n = 2 Riccati solution (Table 1 has n = 2).
             raise ValueError(f"the quarter-car kernel supports Bouc-Wen n = 2 (Table 1), got n={self.mr.n!r}")
@@ -59,6 +70,11 @@ class QuarterCar:
         p[layout.P_ALA], p[layout.P_ALB] = d.alpha_a, d.alpha_b
         pack_stroke_map(p, d.A, d.beta, d.gamma)
         p[layout.P_SIGMA] = d.sigma
+        p[layout.P_ZSPLIT] = 1.0 if self.split_reversals else 0.0
+        lim = self.limits
+        p[layout.P_LIFTOFF] = 1.0 if lim.tire_lift_off else 0.0
+        p[layout.P_FSTATIC] = v.static_tire_load
+        p[layout.P_STROKE], p[layout.P_KSTOP] = lim.stop_stroke, lim.stop_stiffness
         p.setflags(write=False)
         return p
 
@@ -154,9 +170,19 @@ class QuarterCar:
             yd = zd = 0.0
             fd = self.passive.damping * (vb - vw)  # eq. 29
             ud = -d.sigma * (u - voltage)
-        ab = (-v.spring_stiffness * sws - fd) / v.body_mass  # eq. 20
-        aw = (v.spring_stiffness * sws + fd + v.tire_stiffness * (x_road - xw)) / v.wheel_mass  # eq. 21
+        stop, tire = self.contact_forces(sws, x_road - xw)
+        ab = (-v.spring_stiffness * sws - fd + stop) / v.body_mass  # eq. 20 (+ the stops)
+        aw = (v.spring_stiffness * sws + fd - stop + tire) / v.wheel_mass  # eq. 21 (the tire's change, the stops)
         return np.array([vb, ab, vw, aw, yd, zd, ud])
+
+    def contact_forces(self, sws: float, deflection: float) -> tuple[float, float]:
+        """(stop force on the body, upward positive; tire force's change about static) at a suspension
+        travel ``sws`` and a tire deflection change x_r − x_W (``ChassisLimits``)."""
+        lim, v = self.limits, self.vehicle
+        over = abs(sws) - lim.stop_stroke
+        stop = -math.copysign(lim.stop_stiffness * over * over, sws) if over > 0.0 else 0.0
+        tire = v.tire_stiffness * deflection
+        return stop, max(tire, -v.static_tire_load) if lim.tire_lift_off else tire
 
     def reference_rhs(
         self, voltage: Callable[[float], float], road: Callable[[float], float]
@@ -170,9 +196,10 @@ class QuarterCar:
         v = self.vehicle
         for s, volt, xr in zip(states, voltages, x_road, strict=True):
             d = self.rhs(s, volt, xr)
-            fd = -v.body_mass * d[1] - v.spring_stiffness * (s[0] - s[2])
-            row = (s[0], s[1], d[1], s[2], s[3], d[3], s[0] - s[2], s[1] - s[3],
-                   v.tire_stiffness * (xr - s[2]), fd, s[4], s[5], s[6])
+            stop, tire = self.contact_forces(s[0] - s[2], xr - s[2])
+            fd = -v.body_mass * d[1] - v.spring_stiffness * (s[0] - s[2]) + stop
+            row = (s[0], s[1], d[1], s[2], s[3], d[3], s[0] - s[2], s[1] - s[3], tire, fd, s[4], s[5], s[6], stop,
+                   1.0 if tire <= -v.static_tire_load else 0.0)
             for name, value in zip(kernel.OUTPUT_NAMES, row, strict=True):
                 cols[name].append(value)
         return {name: np.asarray(values) for name, values in cols.items()}

@@ -33,6 +33,7 @@ class MRQuarterCarVectorEnv(VectorEnv):
     """``num_envs`` quarter cars with one configuration; see :class:`~mr_suspension_env.env.MRQuarterCarEnv`."""
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": ["rgb_array"], "render_fps": 50}  # noqa: RUF012
+    MODEL = "v0"  # which car: config.default_config(MODEL)
 
     def __init__(
         self,
@@ -51,7 +52,7 @@ class MRQuarterCarVectorEnv(VectorEnv):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.num_envs = int(num_envs)
-        self.config = merge_config(default_config(), config)
+        self.config = merge_config(default_config(self.MODEL), config)
         # None: the config's episode length (episode_duration × control_frequency), as the single env
         self.max_episode_steps = episode_steps(self.config) if max_episode_steps is None else int(max_episode_steps)
         self.render_mode = render_mode
@@ -213,3 +214,9 @@ def _gather_info(record, cols, volts, steps, dt, terms, rows):
         rows[k + 1, i] = steps[i] * dt
         for t in range(terms.shape[1]):
             rows[k + 2 + t, i] = terms[i, t]
+
+
+class MRQuarterCarV1VectorEnv(MRQuarterCarVectorEnv):
+    """``num_envs`` cars of ``MRQuarterCar-v1``; see :class:`~mr_suspension_env.env.MRQuarterCarV1Env`."""
+
+    MODEL = "v1"

@@ -37,7 +37,7 @@ def test_spaces_and_names_follow_the_channel_table(damper):
     assert names[: len(contract.OBSERVATION_CHANNELS)] == tuple(c.name for c in contract.OBSERVATION_CHANNELS)
     assert names[-2:] == ("road_preview_1", "road_preview_2")
     for i, c in enumerate(contract.OBSERVATION_CHANNELS):
-        lo, hi = contract.channel_bounds(c, car.v_min, car.v_max, car.mr.z_max)
+        lo, hi = contract.channel_bounds(c, car)
         assert env.observation_space.low[i] == np.float32(lo) and env.observation_space.high[i] == np.float32(hi), c
     env.reset(seed=0)
     obs = env.step(np.array([1.0], np.float32))[0]

@@ -56,12 +56,18 @@ def test_v_max_comes_from_the_damper_parameters():
 ACTION_BOX_ADVICE = "symmetric and normalized"
 
 
-def test_gymnasium_check_env_with_warnings_as_errors():
+# gym.make of v0 notes that v1 exists (Gymnasium's notice for every older version); v0 stays supported.
+NEWER_VERSION_NOTICE = "is out of date. You should consider upgrading to version `v1`"
+
+
+@pytest.mark.parametrize("version", ["v0", "v1"])
+def test_gymnasium_check_env_with_warnings_as_errors(version):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        gym_check_env(gym.make("MRQuarterCar-v0").unwrapped, skip_render_check=True)
-        gym_check_env(gym.make("MRQuarterCar-v0", render_mode="rgb_array").unwrapped)
-    unexpected = [str(w.message) for w in caught if ACTION_BOX_ADVICE not in str(w.message)]
+        gym_check_env(gym.make(f"MRQuarterCar-{version}").unwrapped, skip_render_check=True)
+        gym_check_env(gym.make(f"MRQuarterCar-{version}", render_mode="rgb_array").unwrapped)
+    allowed = (ACTION_BOX_ADVICE, NEWER_VERSION_NOTICE) if version == "v0" else (ACTION_BOX_ADVICE,)
+    unexpected = [str(w.message) for w in caught if not any(a in str(w.message) for a in allowed)]
     assert not unexpected, unexpected
 
 

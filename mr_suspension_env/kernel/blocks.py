@@ -16,7 +16,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .layout import KIND_MR, N_STATE, P_BNEG_KIND, P_KIND, P_KNEG, P_KPOS, P_SIGMA, P_WNEG, P_WPOS
+from .layout import KIND_MR, N_STATE, P_BNEG_KIND, P_KIND, P_KNEG, P_KPOS, P_SIGMA, P_WNEG, P_WPOS, P_ZSPLIT
+from .one_car import in_two_pieces, split_point
 from .rates import coefficients, finite, hoisted, rates, record
 from .rk4 import add_twice, increment, stage
 from .stroke_map import bouc_wen_z, z_against_lanes, z_common
@@ -24,9 +25,11 @@ from .stroke_map import bouc_wen_z, z_against_lanes, z_common
 # Rows of a block's scratch array W (one column per car). All of a block's data sit behind one
 # pointer, so the compiler can prove the loops over cars free of aliasing and emit SIMD code.
 # _S*: the previous stage's slopes; _K*: the weighted sums K1 + 2K2 + 2K3; _G*: gathered rare lanes.
+# _X0 on: a substep's start (x_B, v_B, x_W, v_W, y, z, U, a_B, a_W, ẏ, r), kept where substeps that
+# cross a kink are redone in two pieces (``one_car.in_two_pieces``).
 (_XB, _VB, _XW, _VW, _Y, _Z, _U, _AB, _AW, _YD, _R, _FD, _XRM, _XR1, _V, _UM, _UE, _ZS, _DS, _RARE,
- _SVB, _SVW, _SAB, _SAW, _SYD, _KVB, _KVW, _KAB, _KAW, _KYD, _KR, _G0, _G1, _G2) = range(34)
-_ROWS = 34
+ _SVB, _SVW, _SAB, _SAW, _SYD, _KVB, _KVW, _KAB, _KAW, _KYD, _KR, _G0, _G1, _G2, _X0) = range(35)
+_ROWS = _X0 + 11
 SOA_CARS = 256  # columns of W: a compile-time constant, so the compiler sees fixed row offsets
 
 
@@ -86,6 +89,23 @@ def _middle_stage(W, nb, h2, h_next, kpos, wpos, q, mr):
             _map_z(W, c, h_next * r, kpos, wpos)
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _redo_split(W, nb, i0, road, offsets, b, h, mr, q, p):
+    """The block's cars whose substep just taken crossed a kink (``one_car.split_point``), redone one at a
+    time in two pieces from its start (rows _X0 on), as the one-car path does."""
+    for c in range(nb):
+        i = i0 + c
+        start = (W[_X0, c], W[_X0 + 1, c], W[_X0 + 2, c], W[_X0 + 3, c], W[_X0 + 4, c], W[_X0 + 5, c],
+                 W[_X0 + 6, c], W[_X0 + 7, c], W[_X0 + 8, c], W[_X0 + 9, c], W[_X0 + 10, c])
+        xr0 = road[i, offsets[i] + b]
+        t = split_point(start, xr0, W[_XB, c], W[_XW, c], W[_R, c], W[_XR1, c], q)
+        if t < 1.0:
+            res = in_two_pieces(start, t, W[_V, c], xr0, W[_XRM, c], W[_XR1, c], h, mr, q, p)
+            for k in range(N_STATE):
+                W[k, c] = res[k]
+            W[_AB, c], W[_AW, c], W[_YD, c], W[_R, c], W[_FD, c] = res[7], res[8], res[9], res[10], res[11]
+
+
 @njit(cache=True, error_model="numpy")
 def rollout_soa(i0, i1, states, volts, road, offsets, h, m, p, out, bad):
     """Advance cars i0..i1−1 over all intervals, ``SOA_CARS`` at a time; bad[i] = first non-finite
@@ -102,6 +122,7 @@ def _rollout_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, W, l
     operations in its order, one loop over the cars per stage."""
     nb = i1 - i0
     mr = p[P_KIND] == KIND_MR
+    split = p[P_ZSPLIT] != 0.0
     e_half = math.exp(-p[P_SIGMA] * 0.5 * h)
     h2 = 0.5 * h
     h6 = h / 6.0
@@ -146,6 +167,9 @@ def _rollout_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, W, l
                 fix_z(W, lanes, nb, p)
             for c in range(nb):  # stage 4's slopes, the new state, its z
                 vb, vw, ue = W[_VB, c], W[_VW, c], W[_UE, c]
+                if split:  # keep the start (x_B … U; z and the rates below) for _redo_split
+                    W[_X0, c], W[_X0 + 1, c], W[_X0 + 2, c], W[_X0 + 3, c] = W[_XB, c], vb, W[_XW, c], vw
+                    W[_X0 + 4, c], W[_X0 + 6, c] = W[_Y, c], W[_U, c]
                 vb4, vw4, ab4, aw4, yd4, r4 = stage(
                     mr, W[_XB, c], vb, W[_XW, c], vw, W[_Y, c],
                     (W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c]), h, W[_ZS, c],
@@ -162,10 +186,15 @@ def _rollout_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, W, l
             if mr:
                 fix_z(W, lanes, nb, p)
             for c in range(nb):  # rates at the new state (first-same-as-last)
+                if split:
+                    W[_X0 + 5, c], W[_X0 + 7, c], W[_X0 + 8, c] = W[_Z, c], W[_AB, c], W[_AW, c]
+                    W[_X0 + 9, c], W[_X0 + 10, c] = W[_YD, c], W[_R, c]
                 W[_Z, c] = W[_ZS, c]
                 ab, aw, yd, r, fd = rates(mr, W[_XB, c], W[_VB, c], W[_XW, c], W[_VW, c], W[_Y, c], W[_Z, c],
                                           coefficients(W[_U, c], q), W[_XR1, c], q)
                 W[_AB, c], W[_AW, c], W[_YD, c], W[_R, c], W[_FD, c] = ab, aw, yd, r, fd
+            if split:
+                _redo_split(W, nb, i0, road, offsets, b, h, mr, q, p)
         for c in range(nb):  # end of the interval: keep the finite cars, flag the others
             i = i0 + c
             if bad[i] >= 0:
@@ -176,7 +205,7 @@ def _rollout_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, W, l
             for k in range(N_STATE):
                 states[i, k] = W[k, c]
             record(out[i, kk], W[_XB, c], W[_VB, c], W[_AB, c], W[_XW, c], W[_VW, c], W[_AW, c], W[_FD, c],
-                   W[_Y, c], W[_Z, c], W[_U, c], road[i, offsets[i] + 2 * (kk + 1) * m], p)
+                   W[_Y, c], W[_Z, c], W[_U, c], road[i, offsets[i] + 2 * (kk + 1) * m], q)
 
 
 @njit(cache=True, error_model="numpy", parallel=True)

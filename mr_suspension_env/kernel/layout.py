@@ -10,16 +10,22 @@ P_ALA, P_ALB, P_A, P_SIGMA = range(12, 16)
 # Riccati constants of the exact z map: k = √(A/|b|), w = √(A·|b|) for b₊ = β+γ and b₋ = β−γ.
 P_KPOS, P_WPOS, P_KNEG, P_WNEG, P_BNEG_KIND = range(16, 21)
 P_INV_MB, P_INV_MW = 21, 22  # 1/M_B, 1/M_W: multiplications in the hot loop
-N_PARAMS = 23
+P_ZSPLIT = 23  # 1: a substep whose internal stroke reverses is taken in two pieces (one_car.in_two_pieces)
+# Chassis limits (params.ChassisLimits): tire lift-off (1/0), the static tire load, the ± stroke to the
+# stops (inf: none) and the stops' k of F = k·δ².
+P_LIFTOFF, P_FSTATIC, P_STROKE, P_KSTOP = range(24, 28)
+N_PARAMS = 28
 KIND_PASSIVE = 0.0
 KIND_MR = 1.0
 
 # State of one car: x_B, v_B, x_W, v_W, y, z, U (see the package docstring).
 N_STATE = 7
-# Columns of the per-interval output record (values at the end of each interval).
+# Columns of the per-interval output record (values at the end of each interval). dtl: the tire force's
+# change about static; stop_force: the stops' force on the body (upward positive); airborne: 1 while the
+# tire is off the road.
 OUTPUT_NAMES = (
     "x_body", "v_body", "a_body", "x_wheel", "v_wheel", "a_wheel", "sws", "sws_rate",
-    "dtl", "damper_force", "y", "z", "voltage_filtered",
+    "dtl", "damper_force", "y", "z", "voltage_filtered", "stop_force", "airborne",
 )
 N_OUT = len(OUTPUT_NAMES)
 OUTPUT_INDEX = {name: i for i, name in enumerate(OUTPUT_NAMES)}  # column of each output

@@ -8,7 +8,7 @@ import math
 
 from numba import njit
 
-from .layout import KIND_MR, P_KIND, P_SIGMA
+from .layout import KIND_MR, P_KIND, P_SIGMA, P_ZSPLIT
 from .rates import coefficients, finite, hoisted, rates, record
 from .rk4 import increment, stage, weighted
 from .stroke_map import bouc_wen_z
@@ -44,12 +44,56 @@ def substep(xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1, v, xrm, xr1, h, e_half, 
     return xb, vb, xw, vw, y, z, u_end, ab, aw, yd, r, fd
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def split_point(start, xr0, end_xb, end_xw, end_r, xr1, q) -> float:
+    """Where a substep from ``start`` crosses a kink of the model, as a fraction of it, or 2.0 if it
+    crosses none: the internal stroke reversing (the stroke rate r changes sign; the Bouc-Wen branch
+    changes, z(s) has a kink), the tire leaving or touching the road (its load changes sign, with
+    lift-off) or the suspension reaching or leaving a stop. Each crossing is placed where its
+    quantity, taken as linear in time, passes zero; the earliest counts."""
+    r0 = start[10]
+    t = r0 / (r0 - end_r) if r0 * end_r < 0.0 else 2.0
+    if q[13]:
+        g0 = q[14] + q[9] * (xr0 - start[2])
+        g1 = q[14] + q[9] * (xr1 - end_xw)
+        if g0 * g1 < 0.0:
+            t = min(t, g0 / (g0 - g1))
+    e0 = abs(start[0] - start[2]) - q[15]  # past the stops (inf: never)
+    e1 = abs(end_xb - end_xw) - q[15]
+    if e0 * e1 < 0.0:
+        t = min(t, e0 / (e0 - e1))
+    return t
+
+
+@njit(cache=True, error_model="numpy")  # not inlined: rare, and it would bloat the hot loop
+def in_two_pieces(start, t, v, xr0, xrm, xr1, h, mr, q, p):
+    """A substep that crosses a kink (:func:`split_point`) at fraction ``t``, as two substeps split there.
+
+    RK4 loses its order across a kink; each piece is smooth. The road in between is the quadratic
+    through its samples at the start, middle and end. Both pieces tend to the whole substep as the
+    kink nears an end, so the result is continuous in the quantities that place it. ``start``: the
+    substep's start (x_B, v_B, x_W, v_W, y, z, U, a_B, a_W, ẏ, r).
+    """
+    xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1 = start
+    b = -3.0 * xr0 + 4.0 * xrm - xr1
+    a = 2.0 * xr0 - 4.0 * xrm + 2.0 * xr1
+    sigma = p[P_SIGMA]
+    h1 = t * h
+    r = substep(xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1, v, xr0 + 0.5 * t * (b + 0.5 * t * a),
+                xr0 + t * (b + t * a), h1, math.exp(-sigma * 0.5 * h1), mr, q, p)
+    h2 = h - h1
+    tm = 0.5 * (1.0 + t)
+    return substep(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10], v, xr0 + tm * (b + tm * a),
+                   xr1, h2, math.exp(-sigma * 0.5 * h2), mr, q, p)
+
+
 @njit(cache=True, error_model="numpy")
 def rollout_car(i, states, volts, road, offsets, h, m, p, out):
     """Advance car i over all intervals. Returns the first non-finite interval, or −1; the car's state
     then stays at the start of that interval."""
     e_half = math.exp(-p[P_SIGMA] * 0.5 * h)
     mr = p[P_KIND] == KIND_MR
+    split = p[P_ZSPLIT] != 0.0  # substeps that cross a kink go in two pieces (in_two_pieces)
     q = hoisted(p)
     xb, vb, xw, vw, y, z, u = (states[i, 0], states[i, 1], states[i, 2], states[i, 3], states[i, 4],
                                states[i, 5], states[i, 6])
@@ -57,15 +101,22 @@ def rollout_car(i, states, volts, road, offsets, h, m, p, out):
     for kk in range(volts.shape[1]):
         for j in range(m):
             base = offsets[i] + 2 * (kk * m + j)
+            start = (xb, vb, xw, vw, y, z, u, ab, aw, yd, r)
             xb, vb, xw, vw, y, z, u, ab, aw, yd, r, fd = substep(
                 xb, vb, xw, vw, y, z, u, ab, aw, yd, r, volts[i, kk], road[i, base + 1], road[i, base + 2], h, e_half,
                 mr, q, p,
             )
+            if split:
+                t = split_point(start, road[i, base], xb, xw, r, road[i, base + 2], q)
+                if t < 1.0:
+                    xb, vb, xw, vw, y, z, u, ab, aw, yd, r, fd = in_two_pieces(
+                        start, t, volts[i, kk], road[i, base], road[i, base + 1], road[i, base + 2], h, mr, q, p
+                    )
         if not finite(xb, vb, xw, vw, y, z, ab, aw):
             return kk
         states[i, 0], states[i, 1], states[i, 2], states[i, 3] = xb, vb, xw, vw
         states[i, 4], states[i, 5], states[i, 6] = y, z, u
-        record(out[i, kk], xb, vb, ab, xw, vw, aw, fd, y, z, u, road[i, offsets[i] + 2 * (kk + 1) * m], p)
+        record(out[i, kk], xb, vb, ab, xw, vw, aw, fd, y, z, u, road[i, offsets[i] + 2 * (kk + 1) * m], q)
     return -1
 
 

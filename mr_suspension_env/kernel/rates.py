@@ -7,14 +7,45 @@ import math
 
 from numba import njit
 
-from .layout import P_ALA, P_ALB, P_C, P_C0A, P_C0B, P_C1A, P_C1B, P_INV_MB, P_INV_MW, P_K0, P_K1, P_KS, P_KT
+from .layout import (
+    P_ALA,
+    P_ALB,
+    P_C,
+    P_C0A,
+    P_C0B,
+    P_C1A,
+    P_C1B,
+    P_FSTATIC,
+    P_INV_MB,
+    P_INV_MW,
+    P_K0,
+    P_K1,
+    P_KS,
+    P_KSTOP,
+    P_KT,
+    P_LIFTOFF,
+    P_STROKE,
+)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def hoisted(p):
     """The parameters the rates read, as a tuple: loops over cars keep them in registers."""
     return (p[P_C0A], p[P_C0B], p[P_C1A], p[P_C1B], p[P_ALA], p[P_ALB], p[P_K0], p[P_K1], p[P_KS], p[P_KT],
-            p[P_INV_MB], p[P_INV_MW], p[P_C])
+            p[P_INV_MB], p[P_INV_MW], p[P_C], p[P_LIFTOFF] != 0.0, p[P_FSTATIC], p[P_STROKE], p[P_KSTOP])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def contact(sws, xr, xw, q):
+    """(stop force on the body, upward positive; the tire force's change about static) of one car.
+
+    The stops push the suspension back towards equilibrium with k·δ² past ±stroke; a lifted-off tire
+    gives −(M_B + M_W)·g: no force at all. Both are zero and k_t·(x_r − x_W), the paper's, without limits.
+    """
+    over = abs(sws) - q[15]
+    stop = q[16] * over * over * (-1.0 if sws > 0.0 else 1.0) if over > 0.0 else 0.0
+    tire = q[9] * (xr - xw)
+    return stop, max(tire, -q[14]) if q[13] else tire
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -47,8 +78,9 @@ def rates(mr, xb, vb, xw, vw, y, z, coef, xr, q):
         fd = q[12] * (vb - vw)  # eq. 29
         yd = 0.0
         r = 0.0
-    ab = (-q[8] * sws - fd) * q[10]
-    aw = (q[8] * sws + fd + q[9] * (xr - xw)) * q[11]
+    stop, tire = contact(sws, xr, xw, q)
+    ab = (-q[8] * sws - fd + stop) * q[10]
+    aw = (q[8] * sws + fd - stop + tire) * q[11]
     return ab, aw, yd, r, fd
 
 
@@ -60,8 +92,9 @@ def finite(xb, vb, xw, vw, y, z, ab, aw) -> bool:
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def record(o, xb, vb, ab, xw, vw, aw, fd, y, z, u, xr, p):
+def record(o, xb, vb, ab, xw, vw, aw, fd, y, z, u, xr, q):
     """Write the output record (:data:`layout.OUTPUT_NAMES`) of one car into ``o``."""
+    stop, tire = contact(xb - xw, xr, xw, q)
     o[0], o[1], o[2], o[3], o[4], o[5] = xb, vb, ab, xw, vw, aw
-    o[6], o[7], o[8], o[9] = xb - xw, vb - vw, p[P_KT] * (xr - xw), fd
-    o[10], o[11], o[12] = y, z, u
+    o[6], o[7], o[8], o[9] = xb - xw, vb - vw, tire, fd
+    o[10], o[11], o[12], o[13], o[14] = y, z, u, stop, 1.0 if tire <= -q[14] else 0.0

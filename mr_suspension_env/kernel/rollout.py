@@ -70,5 +70,5 @@ def observe(states, road_now, p, out):
         xb, vb, xw, vw, y, z, u = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
                                    states[i, 4], states[i, 5], states[i, 6])
         ab, aw, _, _, fd = rates(mr, xb, vb, xw, vw, y, z, coefficients(u, q), road_now[i], q)
-        record(out[i], xb, vb, ab, xw, vw, aw, fd, y, z, u, road_now[i], p)
+        record(out[i], xb, vb, ab, xw, vw, aw, fd, y, z, u, road_now[i], q)
     return out

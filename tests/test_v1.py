@@ -1,0 +1,148 @@
+"""MRQuarterCar-v1: tire lift-off, suspension stops, substeps split at kinks; v0 frozen beside it."""
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import mr_suspension_env  # noqa: F401  (registers the envs)
+from mr_suspension_env import ISO8608Road, QuarterCar, StepRoad, kernel, simulate
+from mr_suspension_env.config import default_config, merge_config
+from mr_suspension_env.params import GRAVITY, V1_LIMITS, ChassisLimits
+from mr_suspension_env.simulate import road_samples
+
+from .reference import radau_outputs
+
+V1_CAR = QuarterCar(limits=V1_LIMITS, split_reversals=True)
+
+
+def _make(version: str, **kwargs):
+    with warnings.catch_warnings():  # v0's "a newer version exists" notice
+        warnings.simplefilter("ignore", DeprecationWarning)
+        return gym.make(f"MRQuarterCar-{version}", **kwargs)
+
+
+def test_v0_is_frozen_bit_for_bit():
+    # A fingerprint of one v0 episode, recorded before v1 existed (and before the kernel became a package):
+    # any change to v0's numbers, however small, fails here.
+    env = _make("v0")
+    obs, _ = env.reset(seed=5)
+    rewards = []
+    for k in range(200):
+        obs, reward, *_ = env.step(np.array([(k % 7) / 3.0], np.float32))
+        rewards.append(reward)
+    assert float(np.sum(rewards)) == -6728.618663831589
+    assert float(np.abs(obs).sum()) == 42.576927185058594
+    env.close()
+
+
+def test_v1_defaults_and_registration():
+    env = _make("v1")
+    cfg = env.unwrapped.config
+    assert cfg["limits"] == {"tire_lift_off": True, "stop_stroke": 0.08, "stop_stiffness": 4e6}
+    assert cfg["split_reversals"] is True
+    assert env.unwrapped.observation_names == _make("v0").unwrapped.observation_names
+    sws = env.unwrapped.observation_names.index("sws")
+    assert 0.3 < env.observation_space.high[sws] < 1.0  # tightened by the stops (v0: 5 m)
+    env.close()
+
+
+def test_the_v1_tire_never_pulls_and_the_wheel_flies():
+    road = StepRoad(0.1, 0.0)  # the paper's step: v0's tire ends up in tension
+    v0 = simulate(road, QuarterCar(), 2.0, 1.0, 0.001)
+    v1 = simulate(road, V1_CAR, 2.0, 1.0, 0.001)
+    load = QuarterCar().vehicle.static_tire_load
+    assert v0.dtl.min() < -1.5 * load  # the two-sided tire pulls the wheel down (0.64x the static load)
+    assert v1.dtl.min() >= -load * (1 + 1e-12)  # never below "no force at all"
+    assert (v1.dtl <= -load * (1 - 1e-12)).any()  # and the wheel does leave the road
+
+
+def test_the_stops_hold_the_travel():
+    # A 0.2 m step at 0 V: v0 travels far past 0.08 m; v1's stops push back and take up the travel.
+    road = StepRoad(0.2, 0.0)
+    v0 = simulate(road, QuarterCar(), 0.0, 1.0, 0.001)
+    car = QuarterCar(limits=V1_LIMITS, split_reversals=True)
+    env = _make("v1", config={"road": {"type": "step", "height": 0.2, "time": 0.0}, "initial_voltage": 0.0})
+    env.reset(seed=0)
+    sws, stop = [], []
+    for _ in range(100):
+        info = env.step(np.array([0.0], np.float32))[4]
+        sws.append(info["sws"])
+        stop.append(info["stop_force"])
+    sws, stop = np.array(sws), np.array(stop)
+    assert np.abs(sws).max() < 0.8 * np.abs(v0.sws).max()  # the stops take up the travel
+    held_100g = car.limits.stop_stroke + np.sqrt(100 * car.vehicle.body_mass * GRAVITY / car.limits.stop_stiffness)
+    assert np.abs(sws).max() < held_100g
+    over = np.abs(sws) > 0.08
+    assert over.any() and (stop[over] != 0).all() and (stop[~over] == 0).all()
+    assert (np.sign(stop[over]) == -np.sign(sws[over])).all()  # they push back towards equilibrium
+    env.close()
+
+
+@pytest.fixture(scope="module")
+def rough_bang_bang():
+    """The issue's hard case: an ISO class E road at 30 m/s, a random 100 Hz 0/2 V command, 3 s."""
+    road = ISO8608Road("E", speed=30.0, duration=3.0, seed=7)
+    volts = np.random.default_rng(3).choice([0.0, 2.0], size=300)
+    return road, volts
+
+
+# Worst |ours − Radau| / peak over every 10 ms sample at the default 5 ms substep (Radau rtol 1e-9).
+# The paper's car with split substeps meets 1 % (0.84 % measured; 8.3 % without the split); v1's
+# lift-off and stops leave it at 1.3 % (a_body 1.14 %, damper force 1.27 % measured).
+SAMPLE_TOL = {"v0 split": 0.01, "v1": 0.014}
+
+
+@pytest.mark.parametrize("case", list(SAMPLE_TOL))
+def test_every_sample_matches_radau(rough_bang_bang, case):
+    road, volts = rough_bang_bang
+    car = QuarterCar(split_reversals=True) if case == "v0 split" else V1_CAR
+    ref = radau_outputs(car, road, volts, 0.01, 0.01, rtol=1e-9, atol=1e-12)
+    ours = simulate(road, car, volts, 3.0, 0.01)
+    for name in ("a_body", "sws", "dtl", "damper_force"):
+        err = np.abs(getattr(ours, name) - ref[name]).max() / np.abs(ref[name]).max()
+        assert err < SAMPLE_TOL[case], f"{name}: {100 * err:.3f} % of its peak"
+
+
+def test_split_substeps_in_blocks_equal_the_one_car_path():
+    n, k, m = kernel.PARALLEL_MIN_CARS + 20, 60, 2
+    roads = np.stack([road_samples(ISO8608Road("E", 30.0, 1.0, seed=i), 0, 0.01, m, k) for i in range(n)])
+    volts = np.random.default_rng(1).choice([0.0, 2.0], (n, k))
+    for damper in ("mr", "passive"):
+        car = QuarterCar(damper=damper, limits=V1_LIMITS, split_reversals=True)
+        out, bad = kernel.rollout(np.tile(car.initial_state(0.0), (n, 1)), volts, roads, 0.005, m, car.packed)
+        assert (bad == -1).all()
+        assert out[..., kernel.OUTPUT_INDEX["airborne"]].mean() > 0.05  # the road throws the wheel
+        for i in (0, n // 2, n - 1):
+            o1, _ = kernel.rollout(car.initial_state(0.0)[None, :], volts[i : i + 1], roads[i : i + 1], 0.005, m,
+                                   car.packed)
+            scale = np.abs(o1[0]).max(axis=0) + 1e-300
+            assert (np.abs(o1[0] - out[i]) <= 1e-11 * scale).all(), damper
+
+
+def test_extreme_roads_stay_in_the_v1_box():
+    from mr_suspension_env.vector_env import MRQuarterCarV1VectorEnv
+
+    cfg = {"road": {"type": "iso8608", "road_class": "H", "speed": 40.0, "seed": 3},
+           "observation": {"full_state": True, "damper_force": True}}
+    venv = MRQuarterCarV1VectorEnv(8, config=cfg)
+    venv.reset(seed=0)
+    rng = np.random.default_rng(0)
+    for _ in range(500):
+        obs, reward, *_ = venv.step(rng.choice([0.0, 2.0], (8, 1)).astype(np.float32))
+        assert np.isfinite(obs).all() and np.isfinite(reward).all()
+        assert venv.single_observation_space.contains(obs[0])
+        assert (obs >= venv.single_observation_space.low).all() and (obs <= venv.single_observation_space.high).all()
+    venv.close()
+
+
+@pytest.mark.parametrize(("field", "value"), [
+    ("stop_stroke", 0.0), ("stop_stroke", -0.1), ("stop_stroke", float("nan")),
+    ("stop_stiffness", 0.0), ("stop_stiffness", float("inf")), ("tire_lift_off", "yes"),
+])
+def test_bad_limits_name_the_field(field, value):
+    with pytest.raises(ValueError, match=field):
+        ChassisLimits(**{field: value})
+    with pytest.raises(ValueError, match=field):
+        merge_config(default_config("v1"), {"limits": {field: value}})
