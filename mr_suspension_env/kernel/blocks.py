@@ -146,6 +146,11 @@ def _rollout_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, W, l
                 W[_XRM, c] = road[i, offsets[i] + b + 1]
                 W[_XR1, c] = road[i, offsets[i] + b + 2]
                 W[_V, c] = volts[i, kk]
+            if split:  # keep the start (x_B … U, then a_B, a_W, ẏ, r) for _redo_split
+                for k in range(11):
+                    src = k if k < N_STATE else _AB + k - N_STATE
+                    for c in range(nb):
+                        W[_X0 + k, c] = W[src, c]
             for c in range(nb):  # stage 1 as the "previous stage" and the sums' first terms; stage 2's z
                 v = W[_V, c]
                 um = v + (W[_U, c] - v) * e_half
@@ -167,9 +172,6 @@ def _rollout_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, W, l
                 fix_z(W, lanes, nb, p)
             for c in range(nb):  # stage 4's slopes, the new state, its z
                 vb, vw, ue = W[_VB, c], W[_VW, c], W[_UE, c]
-                if split:  # keep the start (x_B … U; z and the rates below) for _redo_split
-                    W[_X0, c], W[_X0 + 1, c], W[_X0 + 2, c], W[_X0 + 3, c] = W[_XB, c], vb, W[_XW, c], vw
-                    W[_X0 + 4, c], W[_X0 + 6, c] = W[_Y, c], W[_U, c]
                 vb4, vw4, ab4, aw4, yd4, r4 = stage(
                     mr, W[_XB, c], vb, W[_XW, c], vw, W[_Y, c],
                     (W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c]), h, W[_ZS, c],
@@ -186,9 +188,6 @@ def _rollout_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, W, l
             if mr:
                 fix_z(W, lanes, nb, p)
             for c in range(nb):  # rates at the new state (first-same-as-last)
-                if split:
-                    W[_X0 + 5, c], W[_X0 + 7, c], W[_X0 + 8, c] = W[_Z, c], W[_AB, c], W[_AW, c]
-                    W[_X0 + 9, c], W[_X0 + 10, c] = W[_YD, c], W[_R, c]
                 W[_Z, c] = W[_ZS, c]
                 ab, aw, yd, r, fd = rates(mr, W[_XB, c], W[_VB, c], W[_XW, c], W[_VW, c], W[_Y, c], W[_Z, c],
                                           coefficients(W[_U, c], q), W[_XR1, c], q)

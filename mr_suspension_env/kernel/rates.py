@@ -32,7 +32,8 @@ from .layout import (
 def hoisted(p):
     """The parameters the rates read, as a tuple: loops over cars keep them in registers."""
     return (p[P_C0A], p[P_C0B], p[P_C1A], p[P_C1B], p[P_ALA], p[P_ALB], p[P_K0], p[P_K1], p[P_KS], p[P_KT],
-            p[P_INV_MB], p[P_INV_MW], p[P_C], p[P_LIFTOFF] != 0.0, p[P_FSTATIC], p[P_STROKE], p[P_KSTOP])
+            p[P_INV_MB], p[P_INV_MW], p[P_C], p[P_LIFTOFF] != 0.0, p[P_FSTATIC], p[P_STROKE], p[P_KSTOP],
+            p[P_LIFTOFF] != 0.0 or p[P_STROKE] < math.inf)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -78,9 +79,13 @@ def rates(mr, xb, vb, xw, vw, y, z, coef, xr, q):
         fd = q[12] * (vb - vw)  # eq. 29
         yd = 0.0
         r = 0.0
-    stop, tire = contact(sws, xr, xw, q)
-    ab = (-q[8] * sws - fd + stop) * q[10]
-    aw = (q[8] * sws + fd - stop + tire) * q[11]
+    if q[17]:  # loop-invariant: the compiler keeps the paper's car free of the limits' selects
+        stop, tire = contact(sws, xr, xw, q)
+        ab = (-q[8] * sws - fd + stop) * q[10]
+        aw = (q[8] * sws + fd - stop + tire) * q[11]
+    else:
+        ab = (-q[8] * sws - fd) * q[10]
+        aw = (q[8] * sws + fd + q[9] * (xr - xw)) * q[11]
     return ab, aw, yd, r, fd
 
 
@@ -94,7 +99,7 @@ def finite(xb, vb, xw, vw, y, z, ab, aw) -> bool:
 @njit(cache=True, error_model="numpy", inline="always")
 def record(o, xb, vb, ab, xw, vw, aw, fd, y, z, u, xr, q):
     """Write the output record (:data:`layout.OUTPUT_NAMES`) of one car into ``o``."""
-    stop, tire = contact(xb - xw, xr, xw, q)
+    stop, tire = contact(xb - xw, xr, xw, q) if q[17] else (0.0, q[9] * (xr - xw))
     o[0], o[1], o[2], o[3], o[4], o[5] = xb, vb, ab, xw, vw, aw
     o[6], o[7], o[8], o[9] = xb - xw, vb - vw, tire, fd
     o[10], o[11], o[12], o[13], o[14] = y, z, u, stop, 1.0 if tire <= -q[14] else 0.0
