@@ -206,13 +206,19 @@ def _clip_commands(actions, v_min, v_max, out):
 def _gather_info(record, cols, volts, steps, dt, terms, rows):
     """The step's info arrays, one per row of ``rows``: the record channels ``cols``, the applied
     voltage, the time and the reward terms."""
+    # Row by row: the rows lie 8·num_envs bytes apart, so writing all of them car by car maps every store
+    # of a car to one cache set, and past a dozen rows they evict each other (4x slower at 13 rows).
     k = cols.size
-    for i in range(record.shape[0]):
-        for c in range(k):
-            rows[c, i] = record[i, 0, cols[c]]
+    n = record.shape[0]
+    for c in range(k):
+        col = cols[c]
+        for i in range(n):
+            rows[c, i] = record[i, 0, col]
+    for i in range(n):
         rows[k, i] = volts[i]
         rows[k + 1, i] = steps[i] * dt
-        for t in range(terms.shape[1]):
+    for t in range(terms.shape[1]):
+        for i in range(n):
             rows[k + 2 + t, i] = terms[i, t]
 
 
