@@ -21,12 +21,15 @@ def run_episodes(
 ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Run ``n_episodes`` episodes (car i reset with seed + i, or on ``roads[i]``), one car per episode,
     all in one vector env, ``policy.predict`` on the batch. ``max_steps``: the config's episode length
-    unless given. Returns each episode's undiscounted return and, for each info channel in ``record``,
-    its (n_episodes, steps) history."""
+    unless given. A policy with a ``begin_episodes(venv)`` method is handed the env after its reset
+    (``oracle.OpenLoopPolicy``, ``mpc.PreviewMPC``). Returns each episode's undiscounted return and, for
+    each info channel in ``record``, its (n_episodes, steps) history."""
     venv = MRQuarterCarVectorEnv(n_episodes, config=dict(config or {}), max_episode_steps=max_steps)
     max_steps = venv.max_episode_steps
     options = {"roads": list(roads)} if roads is not None else None
     obs, _ = venv.reset(seed=seed, options=options)
+    if hasattr(policy, "begin_episodes"):  # open-loop sequences and planners that read the env's state
+        policy.begin_episodes(venv)
     returns = np.zeros(n_episodes)
     history = {c: np.zeros((n_episodes, max_steps)) for c in record}
     alive = np.ones(n_episodes, dtype=bool)
