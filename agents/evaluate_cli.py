@@ -24,6 +24,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    "e.g. '{mr_damper: measured}' (the fitted real damper)")
     p.add_argument("--model", choices=MODELS, default="v0", help="the car: v0 (MRQuarterCar-v0, the paper's; "
                    "default) or v1 (MRQuarterCar-v1: tire lift-off, stops, a pre-roll start)")
+    p.add_argument("--mpc-horizon", type=int, default=50, help="the preview MPC's horizon in control steps "
+                   "(policy 'mpc'; default 50 = 0.5 s at 100 Hz)")
+    p.add_argument("--mpc-replan", type=int, default=1, help="the preview MPC re-plans every N steps (default 1)")
+    p.add_argument("--mpc-maxiter", type=int, default=30, help="L-BFGS-B iterations per MPC plan (default 30)")
+    p.add_argument("--oracle-cache", default="default", help="folder of the oracle's cached optima (policy "
+                   "'oracle'; default $MR_SUSPENSION_CACHE/oracle or ~/.cache/mr-suspension-env/oracle); "
+                   "'none': no cache")
+    p.add_argument("--workers", type=int, default=1, help="processes solving the oracle's episodes (default 1)")
     p.add_argument("--force", action="store_true", help="replace an existing output folder")
     p.add_argument("--no-progress", action="store_true")
 
@@ -49,8 +57,13 @@ def run(args: argparse.Namespace, command: str | None = None) -> int:
     command = command or "evaluate.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     try:
         env_config = _env_config(args.env_config)
+        if args.workers < 1:
+            raise EvaluationError(f"--workers must be a positive integer, got {args.workers}")
+        mpc = {"horizon": args.mpc_horizon, "replan": args.mpc_replan, "maxiter": args.mpc_maxiter}
+        cache = None if args.oracle_cache.lower() == "none" else args.oracle_cache
         out = evaluate(args.policies, args.suite, args.seeds, args.out, args.scenarios, args.force, command,
-                       progress=not args.no_progress, env_config=env_config, model=args.model)
+                       progress=not args.no_progress, env_config=env_config, model=args.model, mpc=mpc,
+                       oracle_cache=cache, workers=args.workers)
     except (EvaluationError, FileExistsError, ValueError) as exc:
         print(f"evaluate: error: {exc}", file=sys.stderr)
         return 2

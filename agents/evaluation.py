@@ -22,15 +22,15 @@ from mr_suspension_env.outputs import check_output_folder, staged_folder
 from mr_suspension_env.params import MRDamperParams, VehicleParams
 
 from .baselines import env_config_for, make_controller
-from .policies import SeedSet, TrainedPolicy, newest_runs, resolve_policies
-from .report import REPORT_METRICS, summarise, write_report
+from .policies import ORACLE_NAME, SeedSet, TrainedPolicy, newest_runs, resolve_policies
+from .report import GAP_METRIC, REPORT_METRICS, summarise, write_report
 from .report_plots import write_plots
 from .rollout import run_episodes
 from .suite import DEFAULT_SUITE, ISO_PREFIX, EvaluationError, Suite, load_suite
 
 __all__ = ["DEFAULT_SUITE", "REPORT_METRICS", "EvaluationError", "SeedSet", "Suite", "TrainedPolicy",
-           "constant_voltage_curve", "evaluate", "load_suite", "newest_runs", "resolve_policies", "run_policy",
-           "summarise"]
+           "add_gap_closed", "constant_voltage_curve", "evaluate", "load_suite", "newest_runs", "oracle_commands",
+           "resolve_policies", "run_policy", "summarise"]
 
 CHANNELS = ("a_body", "sws", "dtl", "damper_force", "sws_rate", "voltage", "airborne", "stop_force")
 
@@ -69,13 +69,62 @@ def constant_voltage_curve(suite: Suite, env_config: Mapping[str, Any] | None = 
     return curve
 
 
+def oracle_commands(suite: Suite, env_config: Mapping[str, Any], model: str, cache_dir: str | Path | None,
+                    workers: int = 1, progress: bool = False) -> tuple[np.ndarray, list[Any]]:
+    """The oracle's commands (episodes × steps) for every episode of ``suite.road_specs()`` and its
+    results, solved ``workers`` at a time (processes) or read from ``cache_dir``."""
+    from concurrent.futures import ProcessPoolExecutor
+    from multiprocessing import get_context
+
+    from tqdm import tqdm
+
+    from .oracle import solve_scenario
+
+    specs = [spec for _, _, spec in suite.road_specs()]
+    args = [(spec, dict(env_config), model, suite.duration) for spec in specs]
+    bar = tqdm(total=len(specs), desc="oracle", disable=not progress)
+    if workers > 1 and len(specs) > 1:
+        # spawn: numba's thread pool does not survive a fork
+        with ProcessPoolExecutor(min(workers, len(specs)), mp_context=get_context("spawn")) as pool:
+            futures = [pool.submit(solve_scenario, *a, cache_dir=cache_dir) for a in args]
+            results = []
+            for f in futures:
+                results.append(f.result()[0])
+                bar.update()
+    else:
+        results = []
+        for a in args:
+            results.append(solve_scenario(*a, cache_dir=cache_dir)[0])
+            bar.update()
+    bar.close()
+    return np.array([r.volts for r in results]), results
+
+
+def add_gap_closed(rows: list[dict[str, Any]]) -> None:
+    """Give every row its share of the passive-to-oracle gap on its episode, (R − R_passive)/(R_oracle −
+    R_passive), when the rows hold both (nan where the oracle gains nothing over passive)."""
+    passive = {(r["scenario"], r["seed"]): r["return"] for r in rows if r["policy"] == "passive"}
+    oracle = {(r["scenario"], r["seed"]): r["return"] for r in rows if r["policy"] == ORACLE_NAME}
+    if not passive or not oracle:
+        return
+    for r in rows:
+        key = (r["scenario"], r["seed"])
+        span = oracle[key] - passive[key]
+        r[GAP_METRIC[0]] = (r["return"] - passive[key]) / span if span > 0 else float("nan")
+
+
 def evaluate(policies: Sequence[str] | None, suite_path: str | Path, seeds: int | None, out_dir: str | Path,
              scenarios: Sequence[str] | None = None, force: bool = False, command: str = "evaluate.py",
-             progress: bool = True, env_config: Mapping[str, Any] | None = None, model: str = "v0") -> Path:
+             progress: bool = True, env_config: Mapping[str, Any] | None = None, model: str = "v0",
+             mpc: Mapping[str, int] | None = None, oracle_cache: str | Path | None = "default",
+             workers: int = 1) -> Path:
     """Run the benchmark and write the outputs into ``out_dir``: built in a temporary folder beside it
     and moved into place at the end, so a failed run never leaves a partial report looking complete.
     ``env_config`` (validated first) is the base of every policy's env, e.g. ``{"mr_damper": "measured"}``;
-    ``model``: the car, ``MRQuarterCar-<model>``'s (the baselines take that model's tuned values)."""
+    ``model``: the car, ``MRQuarterCar-<model>``'s (the baselines take that model's tuned values).
+    ``mpc``: the preview MPC's settings; ``oracle_cache``: where the oracle's optima are kept ("default":
+    ``oracle.default_cache_dir()``, None: nowhere), ``workers``: processes solving them. With the
+    oracle, the passive car runs too (the gap closed needs both)."""
     out = Path(out_dir)
     check_output_folder(out, force)  # before minutes of running
     try:
@@ -83,7 +132,13 @@ def evaluate(policies: Sequence[str] | None, suite_path: str | Path, seeds: int 
     except ValueError as exc:
         raise EvaluationError(f"--env-config: {exc}") from None
     suite = load_suite(suite_path, scenarios, seeds)
-    resolved = resolve_policies(policies, env_config, model)
+    if policies and ORACLE_NAME in policies and "passive" not in policies:
+        policies = ["passive", *policies]
+    resolved = resolve_policies(policies, env_config, model, mpc)
+    if oracle_cache == "default":
+        from .oracle import default_cache_dir
+
+        oracle_cache = default_cache_dir()
     labels = [label for label, _, _ in resolved]
     clash = sorted({x for x in labels if labels.count(x) > 1})
     if clash:
@@ -92,8 +147,20 @@ def evaluate(policies: Sequence[str] | None, suite_path: str | Path, seeds: int 
 
     rows: list[dict[str, Any]] = []
     histories = {}
+    costs: dict[str, float] = {}
     for label, policy, cfg in tqdm(resolved, desc="policies", disable=not progress):
-        if isinstance(policy, SeedSet):
+        if label == ORACLE_NAME:
+            from .oracle import OpenLoopPolicy
+
+            volts, solved = oracle_commands(suite, cfg, model, oracle_cache, workers, progress)
+            r, h = run_policy(OpenLoopPolicy(volts), cfg, suite, model)
+            for x, res in zip(r, solved, strict=True):  # the replay must give what the optimum claims
+                if not np.isclose(x["return"], res.ret, rtol=1e-9, atol=1e-9):
+                    raise RuntimeError(f"oracle on {x['scenario']} seed {x['seed']}: replay gives {x['return']!r}, "
+                                       f"the optimum claimed {res.ret!r} (a stale cache entry in {oracle_cache}?)")
+            rows += [{"policy": label, **x, "train_seed": None} for x in r]
+            histories[label] = h
+        elif isinstance(policy, SeedSet):
             for k, (seed, member) in enumerate(policy.members):
                 r, h = run_policy(member, cfg, suite, model)
                 rows += [{"policy": label, **x, "train_seed": seed} for x in r]
@@ -103,6 +170,9 @@ def evaluate(policies: Sequence[str] | None, suite_path: str | Path, seeds: int 
             r, h = run_policy(policy, cfg, suite, model)
             rows += [{"policy": label, **x, "train_seed": None} for x in r]
             histories[label] = h
+            if hasattr(policy, "ms_per_step"):  # a planner: what a step of it costs
+                costs[label] = policy.ms_per_step
+    add_gap_closed(rows)
     has_iso = any(s.startswith(ISO_PREFIX) for s in suite.scenarios)
     curve = constant_voltage_curve(suite, env_config, model=model) if has_iso else []
     with staged_folder(out, force) as tmp:
@@ -112,8 +182,9 @@ def evaluate(policies: Sequence[str] | None, suite_path: str | Path, seeds: int 
             w = csv.DictWriter(fh, fieldnames=columns)
             w.writeheader()
             w.writerows(rows)
-        (tmp / "metrics.json").write_text(json.dumps({"rows": rows, "constant_voltage_curve": curve}, indent=1))
+        (tmp / "metrics.json").write_text(json.dumps({"rows": rows, "constant_voltage_curve": curve,
+                                                      "planning_ms_per_step": costs}, indent=1))
         labels = [label for label, _, _ in resolved]
-        write_report(rows, labels, list(suite.scenarios), tmp / "report.md", command, f"MRQuarterCar-{model}")
+        write_report(rows, labels, list(suite.scenarios), tmp / "report.md", command, f"MRQuarterCar-{model}", costs)
         write_plots(histories, rows, curve, tmp)
     return out

@@ -10,9 +10,10 @@ R_passive) says how much of what the damper can do on that road the policy gets.
 Method: direct shooting over the K commands with bounded L-BFGS-B (scipy), on the exact gradient of
 the return through the kernel's own discrete steps (``kernel.tangent``: forward-mode Jacobians of each
 control interval and an adjoint pass). The return is the env's: −Σ_k Σ_terms w·(channel/scale)², with
-the Wk filter's adjoint (the time-reversed filter) where the body acceleration is weighted. Starts: 0 V,
-the maximum voltage and the command history of the best tuned classic law on that road; the result is
-replayed through the vector env, which must give the return it claims.
+the Wk filter's adjoint (the time-reversed filter) where the body acceleration is weighted. Starts (default):
+0 V, the command history of the best tuned classic law on that road and that of the preview MPC
+(``mpc``), which already comes within a fraction of a percent; the best result is replayed through
+the vector env, which must give the return it claims.
 """
 
 from __future__ import annotations
@@ -40,7 +41,8 @@ from mr_suspension_env.simulate import SimulationDiverged
 # The kernel channels (``tangent.rollout_jacobians``) each reward source reads.
 _CHANNEL = {"a_body": 0, "sws": 1, "dtl": 2}
 ENV_IDS = {"v0": "MRQuarterCar-v0", "v1": "MRQuarterCar-v1"}
-START_NAMES = ("zero", "max", "best-law")
+START_NAMES = ("zero", "max", "best-law", "mpc")
+DEFAULT_STARTS = ("zero", "best-law", "mpc")
 CACHE_VERSION = 1
 
 
@@ -197,13 +199,30 @@ def best_law_commands(cfg: Mapping[str, Any], road_spec: Mapping[str, Any], mode
     return best[1], best[2]
 
 
+def mpc_commands(cfg: Mapping[str, Any], road: Any) -> np.ndarray:
+    """The command history of the preview MPC (``mpc.PreviewMPC`` at its defaults) on this road: a start
+    near the optimum, because its windows already see most of what matters (0.5 s ahead)."""
+    from .mpc import PreviewMPC
+    from .rollout import run_episodes
+
+    return run_episodes(PreviewMPC(), cfg, 1, 0, roads=[road], record=("voltage",))[1]["voltage"][0]
+
+
 def _code_hash() -> str:
-    """Hash of the package's physics and of this module: a cached optimum is stale when either changes."""
+    """Hash of what an optimum depends on besides its key: the physics (the kernel, the car, its damper
+    and data, the roads, the env's reward and config), this module and the MPC and tuned laws it starts
+    from. A cached optimum is stale when any of them changes; a change elsewhere (a CLI) keeps it."""
     import mr_suspension_env
 
-    h = hashlib.sha256()
+    from .baselines import BASELINES_FILE
+
     root = Path(mr_suspension_env.__file__).parent
-    for path in [*sorted(root.rglob("*.py")), Path(__file__)]:
+    here = Path(__file__).parent
+    files = [*root.glob("kernel/*.py"), *root.glob("dampers/*.py"), *root.glob("data/*.json")]
+    files += [root / f"{m}.py" for m in ("batch", "roads", "config", "quarter_car", "params", "contract", "metrics")]
+    files += [here / "oracle.py", here / "mpc.py", here / "baselines.py", Path(BASELINES_FILE)]
+    h = hashlib.sha256()
+    for path in sorted(f for f in files if f.is_file()):
         h.update(path.read_bytes())
     return h.hexdigest()[:16]
 
@@ -221,7 +240,7 @@ def cache_key(cfg: Mapping[str, Any], road_spec: Mapping[str, Any], model: str, 
 
 
 def solve_scenario(road_spec: Mapping[str, Any], env_config: Mapping[str, Any] | None = None, model: str = "v0",
-                   duration: float = 10.0, starts: Sequence[str] = START_NAMES, maxiter: int = 2000,
+                   duration: float = 10.0, starts: Sequence[str] = DEFAULT_STARTS, maxiter: int = 2000,
                    cache_dir: str | Path | None = None, replay: bool = True) -> tuple[OptimumResult, bool]:
     """The oracle of one episode (road spec with its seed, env config, model), and whether it came from
     the cache. ``cache_dir``: where optima are kept by scenario, env id and config hash (None: no cache)."""
@@ -250,6 +269,8 @@ def solve_scenario(road_spec: Mapping[str, Any], env_config: Mapping[str, Any] |
     law = None
     if "best-law" in starts:
         law, x0["best-law"] = best_law_commands(cfg, road_spec, model, rm.v_max)
+    if "mpc" in starts:
+        x0["mpc"] = mpc_commands(cfg, road)
     result = rm.maximise(state, samples, {s: x0[s] for s in starts}, zi, maxiter)
     if law is not None and result.start == "best-law":
         result.start = f"best-law ({law})"

@@ -107,11 +107,17 @@ def newest_runs(root: Path = Path("runs")) -> list[Path]:
     return [run for _, run in sorted(best.values())]
 
 
+ORACLE_NAME = "oracle"  # the clairvoyant optimum (``oracle``): computed per episode by ``evaluation``
+MPC_NAME = "mpc"  # the preview MPC (``mpc.PreviewMPC``)
+
+
 def resolve_policies(names: Sequence[str] | None, env_config: Mapping[str, Any] | None = None,
-                     model: str = "v0") -> list[tuple[str, Any, dict[str, Any]]]:
-    """(label, policy, env config) for each name: a baseline name, a run folder or a seed-set folder.
+                     model: str = "v0", mpc: Mapping[str, int] | None = None) -> list[tuple[str, Any, dict[str, Any]]]:
+    """(label, policy, env config) for each name: a baseline name, ``mpc``, ``oracle`` (its policy
+    entry is None: ``evaluation`` solves it per episode), a run folder or a seed-set folder.
     ``env_config`` (e.g. another damper) is the base of every policy's env config; the baselines then
-    command over that damper's range, with the tuned values of ``model`` (``configs/baselines.yml``)."""
+    command over that damper's range, with the tuned values of ``model`` (``configs/baselines.yml``);
+    ``mpc``: the preview MPC's settings (horizon, replan, maxiter)."""
     base = dict(env_config or {})
     v_max = float(merge_config(default_config(), base)["mr_damper"].get("v_max", MRDamperParams.v_max))
     if not names:
@@ -121,7 +127,18 @@ def resolve_policies(names: Sequence[str] | None, env_config: Mapping[str, Any] 
         raise EvaluationError(f"policy given twice: {', '.join(repeated)}")
     out = []
     for name in names:
-        if name in baseline_names():
+        if name == ORACLE_NAME:
+            out.append((ORACLE_NAME, None, {**base, "damper": "mr"}))
+        elif name == MPC_NAME:
+            from .mpc import PreviewMPC
+            from .oracle import OracleError
+
+            try:
+                p = PreviewMPC(**dict(mpc or {}))
+            except (OracleError, TypeError) as exc:
+                raise EvaluationError(f"policy mpc: {exc}") from None
+            out.append((p.name, p, {**base, "damper": "mr"}))
+        elif name in baseline_names():
             c = make_controller(name, v_max=v_max, model=model)
             out.append((name, c, env_config_for(c, base)))
         elif Path(name).is_dir():
@@ -135,5 +152,6 @@ def resolve_policies(names: Sequence[str] | None, env_config: Mapping[str, Any] 
         elif name.endswith(".zip") or "/" in name:
             raise EvaluationError(f"policy {name!r}: no such run folder (give the folder that holds the model)")
         else:
-            raise EvaluationError(f"unknown policy {name!r}; baselines: {', '.join(baseline_names())}, or a run folder")
+            raise EvaluationError(f"unknown policy {name!r}; baselines: {', '.join(baseline_names())}, {MPC_NAME}, "
+                                  f"{ORACLE_NAME}, or a run folder")
     return out

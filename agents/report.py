@@ -14,6 +14,17 @@ REPORT_METRICS = (("return", "return", True), ("acc_aw", "a_w (m/s²)", False), 
                   ("sws_rms", "RMS SWS (m)", False), ("dtl_rms_ratio", "RMS DTL/load", False),
                   ("acc_vdv", "VDV (m/s^1.75)", False), ("airborne_share", "airborne (share)", False),
                   ("stops_share", "on stops (share)", False))
+ORACLE = "oracle"  # the clairvoyant bound's label (``agents.oracle``)
+# With the oracle and the passive car in a benchmark: (R − R_passive)/(R_oracle − R_passive) per episode.
+GAP_METRIC = ("gap_closed", "gap closed", True)
+
+
+def report_metrics(rows: list[dict[str, Any]]) -> tuple[tuple[str, str, bool], ...]:
+    """The report's metrics for these rows: :data:`REPORT_METRICS`, with "gap closed" after the return
+    when the rows carry it (``evaluation.add_gap_closed``)."""
+    if rows and GAP_METRIC[0] in rows[0]:
+        return (REPORT_METRICS[0], GAP_METRIC, *REPORT_METRICS[1:])
+    return REPORT_METRICS
 
 
 def _ci95(values: np.ndarray) -> float:
@@ -35,9 +46,9 @@ def summarise(rows: list[dict[str, Any]]) -> dict[tuple[str, str], dict[str, tup
     for r in rows:
         groups.setdefault((r["policy"], r["scenario"]), []).append(r)
     out = {}
+    metrics = [m for m, _, _ in report_metrics(rows)]
     for key, rs in groups.items():
-        out[key] = {m: (float(np.mean(v)), _ci95(v)) for m in (m for m, _, _ in REPORT_METRICS)
-                    for v in [_samples(rs, m)]}
+        out[key] = {m: (float(np.mean(v)), _ci95(v)) for m in metrics for v in [_samples(rs, m)]}
     return out
 
 
@@ -58,19 +69,20 @@ def seed_set_lines(rows: list[dict[str, Any]], scenarios: list[str]) -> list[str
         return []
     iso = [sc for sc in scenarios if sc.startswith(ISO_PREFIX)] or scenarios
     over = "the ISO 8608 scenarios" if iso != scenarios else "all scenarios"
+    metrics = report_metrics(rows)
     lines = ["## Across training seeds", "", f"Each training seed's mean over {over} and the evaluation seeds; below, "
              "the mean, standard deviation and 95 % t-interval across the training seeds.", ""]
     for p in sets:
-        lines += [f"### {p}", "", "| training seed | " + " | ".join(label for _, label, _ in REPORT_METRICS) + " |",
-                  "|---|" + "---|" * len(REPORT_METRICS)]
+        lines += [f"### {p}", "", "| training seed | " + " | ".join(label for _, label, _ in metrics) + " |",
+                  "|---|" + "---|" * len(metrics)]
         mine = [r for r in rows if r["policy"] == p and r["scenario"] in iso]
         seeds = sorted({r["train_seed"] for r in mine})
         per_seed = {m: [float(np.mean([r[m] for r in mine if r["train_seed"] == s])) for s in seeds]
-                    for m, _, _ in REPORT_METRICS}
+                    for m, _, _ in metrics}
         for i, seed in enumerate(seeds):
-            lines.append(f"| {seed} | " + " | ".join(f"{per_seed[m][i]:.4g}" for m, _, _ in REPORT_METRICS) + " |")
+            lines.append(f"| {seed} | " + " | ".join(f"{per_seed[m][i]:.4g}" for m, _, _ in metrics) + " |")
         spread = []
-        for m, _, _ in REPORT_METRICS:
+        for m, _, _ in metrics:
             v = np.array(per_seed[m])
             sd = float(np.std(v, ddof=1)) if len(v) > 1 else 0.0
             spread.append(f"{np.mean(v):.4g} ± {_ci95(v):.2g} (sd {sd:.2g})")
@@ -79,27 +91,35 @@ def seed_set_lines(rows: list[dict[str, Any]], scenarios: list[str]) -> list[str
 
 
 def write_report(rows: list[dict[str, Any]], policies: list[str], scenarios: list[str], path: Path,
-                 command: str, env_id: str = "MRQuarterCar-v0") -> None:
+                 command: str, env_id: str = "MRQuarterCar-v0", costs: dict[str, float] | None = None) -> None:
+    """The report; ``costs``: planning time per car and control step (ms) of the planners (the MPC)."""
     s = summarise(rows)
+    metrics = report_metrics(rows)
     lines = [f"# {env_id} benchmark", "", f"Command: `{command}`", "",
              "Mean ± 95 % interval over the evaluation seeds (for a seed set: across its training seeds); in "
              "brackets the change against the passive car (for the return, + is better; for the costs, − is "
              "better); best per column in **bold** (highest return, lowest cost). Airborne: the share of the "
              "samples with the tire off the road (in v0, whose tire is two-sided, where it pulls the wheel "
-             "down harder than the static load); on stops: with the suspension on its stops (v1).", ""]
+             "down harder than the static load); on stops: with the suspension on its stops (v1)."
+             + (" Gap closed: (R − R_passive)/(R_oracle − R_passive) per episode, the share of what the damper "
+                "can do on that road (the oracle: the best open-loop commands knowing the whole road, a bound "
+                "that is not causal, shown but not ranked in bold)." if GAP_METRIC in metrics else ""), ""]
     for sc in scenarios:
-        lines += [f"## {sc}", "", "| policy | " + " | ".join(label for _, label, _ in REPORT_METRICS) + " |",
-                  "|---|" + "---|" * len(REPORT_METRICS)]
+        lines += [f"## {sc}", "", "| policy | " + " | ".join(label for _, label, _ in metrics) + " |",
+                  "|---|" + "---|" * len(metrics)]
         best = {}
-        for m, _, higher in REPORT_METRICS:
-            vals = {p: s[(p, sc)][m][0] for p in policies}
+        ranked = [p for p in policies if p != ORACLE] or policies  # the oracle is a bound, not a contender
+        for m, _, higher in metrics:
+            vals = {p: s[(p, sc)][m][0] for p in ranked}
             best[m] = (max if higher else min)(vals, key=vals.get)
         for p in policies:
             cells = []
-            for m, _, _ in REPORT_METRICS:
+            for m, _, _ in metrics:
                 mean, ci = s[(p, sc)][m]
                 cell = f"{mean:.4g} ± {ci:.2g}"
-                if "passive" in policies and p != "passive":
+                if m == GAP_METRIC[0]:
+                    cell = f"{100 * mean:.1f} ± {100 * ci:.1f} %"
+                elif "passive" in policies and p != "passive":
                     ref = s[("passive", sc)][m][0]
                     if ref != 0:
                         cell += f" ({100 * (mean - ref) / abs(ref):+.0f} %)"
@@ -108,10 +128,13 @@ def write_report(rows: list[dict[str, Any]], policies: list[str], scenarios: lis
         lines.append("")
     lines += seed_set_lines(rows, scenarios)
     iso = [sc for sc in scenarios if sc.startswith(ISO_PREFIX)]
+    gap = GAP_METRIC in metrics
     if iso:
         lines += ["## Ranking over the ISO 8608 scenarios", "",
-                  "Mean rank by return over the ISO scenarios (1 = best), and mean return.", "",
-                  "| rank | policy | mean rank | mean return |", "|---|---|---|---|"]
+                  "Mean rank by return over the ISO scenarios (1 = best), and mean return"
+                  + (", and the mean share of the passive-to-oracle gap closed" if gap else "") + ".", "",
+                  "| rank | policy | mean rank | mean return |" + (" mean gap closed |" if gap else ""),
+                  "|---|---|---|---|" + ("---|" if gap else "")]
         ranks = {p: [] for p in policies}
         for sc in iso:
             order = sorted(policies, key=lambda p: -s[(p, sc)]["return"][0])
@@ -119,6 +142,13 @@ def write_report(rows: list[dict[str, Any]], policies: list[str], scenarios: lis
                 ranks[p].append(r)
         mean_return = {p: np.mean([s[(p, sc)]["return"][0] for sc in iso]) for p in policies}
         for i, p in enumerate(sorted(policies, key=lambda p: (np.mean(ranks[p]), -mean_return[p])), 1):
-            lines.append(f"| {i} | {p} | {np.mean(ranks[p]):.2f} | {mean_return[p]:.1f} |")
+            row = f"| {i} | {p} | {np.mean(ranks[p]):.2f} | {mean_return[p]:.1f} |"
+            if gap:
+                row += f" {100 * np.mean([s[(p, sc)][GAP_METRIC[0]][0] for sc in iso]):.1f} % |"
+            lines.append(row)
         lines.append("")
+    if costs:
+        lines += ["## Planning cost", "", "Wall time of each planner's decisions per car and control step (this "
+                  "machine, one process).", "", "| policy | ms per step |", "|---|---|"]
+        lines += [f"| {p} | {ms:.2f} |" for p, ms in costs.items()] + [""]
     path.write_text("\n".join(lines))

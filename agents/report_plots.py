@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .report import REPORT_METRICS
+from .report import ORACLE, report_metrics
 from .suite import ISO_PREFIX
 
 
@@ -52,7 +52,7 @@ def write_plots(histories: dict[str, dict], rows: list[dict[str, Any]], curve: l
     ax.legend(fontsize=7)
     save_figure(fig, out / "force_velocity.png")
     policies = list(dict.fromkeys(r["policy"] for r in rows))
-    for metric, label, _ in REPORT_METRICS:
+    for metric, label, _ in report_metrics(rows):
         fig, ax = plt.subplots(figsize=(max(6, 0.6 * len(policies)), 4))
         means = [np.mean([r[metric] for r in rows if r["policy"] == p]) for p in policies]
         ax.bar(range(len(policies)), means, color="tab:blue")
@@ -70,8 +70,9 @@ def write_plots(histories: dict[str, dict], rows: list[dict[str, Any]], curve: l
     for k, p in enumerate(policies):
         pr = [r for r in iso_rows if r["policy"] == p]
         if pr:
-            ax.plot(np.mean([r["dtl_rms_ratio"] for r in pr]), np.mean([r["acc_aw"] for r in pr]), "osD^v<>"[k % 7],
-                    color=colours[k % len(colours)], label=p)
+            marker = "*" if p == ORACLE else "osD^v<>"[k % 7]  # the bound stands out
+            ax.plot(np.mean([r["dtl_rms_ratio"] for r in pr]), np.mean([r["acc_aw"] for r in pr]), marker,
+                    color="k" if p == ORACLE else colours[k % len(colours)], ms=12 if p == ORACLE else 6, label=p)
     ax.set_xlabel("RMS DTL / static load (road holding: lower is better)")
     ax.set_ylabel("a_w, ISO 2631-1 (comfort: lower is better) (m/s²)")
     ax.set_title("Comfort vs road holding, mean over the ISO 8608 scenarios")

@@ -488,7 +488,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 APPLICATION_COMMANDS = {"train": "train PPO or SAC (same as train.py; --help for its flags)",
-                        "evaluate": "benchmark baselines and trained agents (as evaluate.py; --help for its flags)"}
+                        "evaluate": "benchmark baselines and trained agents (as evaluate.py; --help for its flags)",
+                        "oracle": "the clairvoyant optimum of one benchmark episode (--help for its flags)"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -496,6 +497,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if argv and argv[0] in APPLICATION_COMMANDS:
         if argv[0] == "train":
             from agents.train_cli import main as app_main
+        elif argv[0] == "oracle":
+            from agents.oracle_cli import main as app_main
         else:
             from agents.evaluate_cli import main as app_main
         return app_main(argv[1:], prog=f"mr-suspension {argv[0]}")

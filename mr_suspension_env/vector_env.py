@@ -78,6 +78,12 @@ class MRQuarterCarVectorEnv(VectorEnv):
         self._renderer = None
         self._commands = np.zeros(self.num_envs)  # the clipped voltages of the current step
 
+    @property
+    def batch(self) -> CarBatch:
+        """The cars themselves (state, road buffer, filter state): for planners granted the full state,
+        such as ``agents.mpc.PreviewMPC``; policies that act on observations never need it."""
+        return self._batch
+
     # --- reset ---------------------------------------------------------------------------------------
     def reset(self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None):
         """Reset all cars (or those in ``options["reset_mask"]``). ``seed``: an int (car i gets seed + i) or
