@@ -95,8 +95,10 @@ class ReturnModel:
     def value_and_gradient(self, state: np.ndarray, road: np.ndarray, volts: np.ndarray,
                            zi: np.ndarray | None = None) -> tuple[float, np.ndarray]:
         """The return of ``volts`` (K,) from ``state`` (7,) on ``road`` (2·m·K + 1 samples) and its
-        gradient (K,); zi: the Wk filter's state at the start (zeros when None)."""
-        volts = np.ascontiguousarray(volts, dtype=float)
+        gradient (K,); zi: the Wk filter's state at the start (zeros when None). Commands outside the
+        damper's range are clipped, as the env clips them (their gradient is then 0)."""
+        raw = np.asarray(volts, dtype=float)
+        volts = np.clip(raw, self.v_min, self.v_max)
         k = volts.size
         self._buffers(k)
         if self.sos is not None and zi is None:
@@ -117,7 +119,7 @@ class ReturnModel:
             else:
                 g[:, c] += dx[:, t]
         adjoint(self.jac_state, self.jac_channels, g, self.grad)
-        return ret, self.grad.copy()
+        return ret, np.where(raw == volts, self.grad, 0.0)
 
     def maximise(self, state: np.ndarray, road: np.ndarray, starts: Mapping[str, np.ndarray],
                  zi: np.ndarray | None = None, maxiter: int = 2000, tol: float = 1e-10) -> OptimumResult:

@@ -1,0 +1,220 @@
+"""The clairvoyant optimum and the preview MPC: exact gradients, optimality, replay, cache, bad inputs."""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from agents.oracle import (
+    OracleError,
+    ReturnModel,
+    episode_start,
+    replay_returns,
+    scenario_config,
+    solve_scenario,
+)
+from mr_suspension_env import kernel
+from mr_suspension_env.batch import road_from_spec
+from mr_suspension_env.kernel.layout import N_PARAMS, pack_stroke_map
+from mr_suspension_env.kernel.tangent import bouc_wen_z_partials, rollout_jacobians
+
+ROOT = Path(__file__).resolve().parents[2]
+ROUGH = {"type": "iso8608", "road_class": "E", "speed": 30.0, "seed": 3}
+
+
+def _problem(model, env_config=None, steps=150, spec=ROUGH):
+    cfg = scenario_config(env_config, model, steps / 100.0)
+    rm = ReturnModel(cfg)
+    road = road_from_spec(spec, cfg["episode_duration"])
+    state, zi = episode_start(cfg, road)
+    return cfg, rm, road, state, zi, rm.road_samples(road, steps)
+
+
+@pytest.mark.parametrize("kind", ["beta>gamma", "beta<gamma", "beta=gamma"])
+def test_z_map_partials_match_finite_differences(kind):
+    p = np.zeros(N_PARAMS)
+    beta, gamma = {"beta>gamma": (2.0e6, 1.4e5), "beta<gamma": (1.4e5, 2.0e6), "beta=gamma": (1.0e6, 1.0e6)}[kind]
+    pack_stroke_map(p, 58.0, beta, gamma)
+    zmax = math.sqrt(58.0 / (beta + gamma))
+    for z0 in (-0.9 * zmax, -0.3 * zmax, 0.0, 0.4 * zmax, 0.95 * zmax):
+        for ds in (-2e-4, -1e-5, 3e-6, 5e-5, 4e-4):
+            z, pz, ps = bouc_wen_z_partials(z0, ds, p)
+            assert z == kernel.bouc_wen_z(z0, ds, p)
+            ez, es = 1e-4 * zmax, 1e-4 * abs(ds)
+            fz = (kernel.bouc_wen_z(z0 + ez, ds, p) - kernel.bouc_wen_z(z0 - ez, ds, p)) / (2 * ez)
+            fs = (kernel.bouc_wen_z(z0, ds + es, p) - kernel.bouc_wen_z(z0, ds - es, p)) / (2 * es)
+            assert pz == pytest.approx(fz, rel=1e-6, abs=1e-9), (z0, ds)
+            assert ps == pytest.approx(fs, rel=1e-6, abs=1e-9 * 58.0), (z0, ds)
+
+
+@pytest.mark.parametrize("model", ["v0", "v1"])
+def test_jacobian_rollout_is_the_kernel_bit_for_bit(model):
+    _, rm, _, state, _, road = _problem(model)
+    v = np.random.default_rng(0).choice([0.0, 2.0], 150)
+    k = v.size
+    states, ch = np.empty((k + 1, 7)), np.empty((k, 3))
+    assert rollout_jacobians(state, v, road, rm.h, rm.m, rm.params, states, ch, np.empty((k, 7, 8)),
+                             np.empty((k, 3, 8))) == -1
+    s = state[None].copy()
+    out, _ = kernel.rollout(s, v[None], road[None], rm.h, rm.m, rm.params)
+    cols = [kernel.OUTPUT_INDEX[c] for c in ("a_body", "sws", "dtl")]
+    np.testing.assert_array_equal(ch, out[0][:, cols])
+    np.testing.assert_array_equal(states[-1], s[0])
+
+
+@pytest.mark.parametrize(("model", "env_config"), [
+    ("v0", None),
+    ("v0", {"reward": {"acc_weighting": "wk"}}),  # the Wk filter's adjoint
+    ("v1", None),  # lift-off, stops and split substeps (the split's place moves with the state)
+    ("v1", {"reward": {"acc_weighting": "wk"}, "mr_damper": "measured"}),
+])
+def test_gradient_matches_finite_differences(model, env_config):
+    cfg, rm, _, state, zi, road = _problem(model, env_config)
+    rng = np.random.default_rng(1)
+    v = rm.v_max * rng.uniform(0.05, 0.95, 150)  # inside the damper's range: no clipping within ±e
+    r, g = rm.value_and_gradient(state, road, v, zi)
+    for _ in range(3):
+        d = rng.normal(size=v.size)
+        e = 1e-6
+        fd = (rm.value_and_gradient(state, road, v + e * d, zi)[0]
+              - rm.value_and_gradient(state, road, v - e * d, zi)[0]) / (2 * e)
+        assert g @ d == pytest.approx(fd, rel=1e-6), (g @ d, fd)
+    # the return is the env's
+    assert replay_returns(cfg, [road_from_spec(ROUGH, cfg["episode_duration"])], v[None])[0] == pytest.approx(
+        r, rel=1e-12)
+
+
+@pytest.mark.parametrize("model", ["v0", "v1"])
+def test_oracle_beats_every_baseline_and_replays(model, tmp_path):
+    from agents.baselines import baseline_names, env_config_for, make_controller
+    from agents.rollout import run_episodes
+    from mr_suspension_env.config import merge_config
+
+    for spec in ({"type": "bump", "height": 0.05, "length": 2.0, "speed": 10.0, "start": 0.2},
+                 {"type": "iso8608", "road_class": "C", "speed": 20.0, "seed": 9001},
+                 {"type": "iso8608", "road_class": "D", "speed": 10.0, "seed": 9002}):
+        res, hit = solve_scenario(spec, None, model, 1.5, starts=("zero",), cache_dir=tmp_path)
+        assert not hit and res.replayed == pytest.approx(res.ret, rel=1e-9)
+        cfg = scenario_config(None, model, 1.5)
+        road = road_from_spec(spec, 1.5)
+        for name in baseline_names():
+            c = make_controller(name, model=model)
+            ret = run_episodes(c, merge_config(cfg, env_config_for(c, {})), 1, 0, roads=[road])[0][0]
+            assert res.ret >= ret, (spec, name, res.ret, ret)
+
+
+def test_cache_hits_misses_and_survives_a_corrupt_entry(tmp_path):
+    spec = {"type": "iso8608", "road_class": "C", "speed": 20.0, "seed": 9001}
+    first, hit = solve_scenario(spec, None, "v0", 0.5, starts=("zero",), cache_dir=tmp_path)
+    assert not hit
+    again, hit = solve_scenario(spec, None, "v0", 0.5, starts=("zero",), cache_dir=tmp_path)
+    assert hit and again.ret == first.ret
+    np.testing.assert_array_equal(again.volts, first.volts)
+    # another config, another seed, another model: each its own entry
+    assert not solve_scenario(spec, {"reward": {"a_ref": 2.0}}, "v0", 0.5, starts=("zero",), cache_dir=tmp_path)[1]
+    assert not solve_scenario({**spec, "seed": 9002}, None, "v0", 0.5, starts=("zero",), cache_dir=tmp_path)[1]
+    assert not solve_scenario(spec, None, "v1", 0.5, starts=("zero",), cache_dir=tmp_path)[1]
+    entries = sorted(tmp_path.glob("*.json"))
+    assert len(entries) == 4
+    stored = json.loads(entries[0].read_text())
+    assert {"env_id", "road", "return", "volts"} <= set(stored)
+    for path in entries:
+        path.write_text("{ not json")
+    with pytest.warns(UserWarning, match="unreadable"):
+        redo, hit = solve_scenario(spec, None, "v0", 0.5, starts=("zero",), cache_dir=tmp_path)
+    assert not hit and redo.ret == pytest.approx(first.ret, rel=1e-12)
+
+
+def test_mpc_beats_the_best_law_and_stays_below_the_oracle():
+    from agents.baselines import make_controller
+    from agents.mpc import PreviewMPC
+    from agents.rollout import run_episodes
+
+    spec = {"type": "iso8608", "road_class": "C", "speed": 20.0, "seed": 9001}
+    cfg = scenario_config(None, "v0", 2.0)
+    road = road_from_spec(spec, 2.0)
+    mpc = PreviewMPC(horizon=20, replan=2)
+    ret_mpc = run_episodes(mpc, cfg, 1, 0, roads=[road])[0][0]
+    ret_law = run_episodes(make_controller("hybrid"), cfg, 1, 0, roads=[road])[0][0]
+    oracle, _ = solve_scenario(spec, None, "v0", 2.0, starts=("zero", "mpc"))
+    assert ret_law < ret_mpc <= oracle.ret + 1e-9 * abs(oracle.ret)
+    assert mpc.ms_per_step > 0 and mpc.name == "mpc-H20-every2"
+
+
+def test_bad_oracle_and_mpc_settings_are_named():
+    from agents.mpc import PreviewMPC
+
+    spec = {"type": "bump", "height": 0.05, "length": 2.0, "speed": 10.0, "start": 0.2}
+    with pytest.raises(OracleError, match="unknown oracle start"):
+        solve_scenario(spec, starts=("zero", "lucky"))
+    with pytest.raises(OracleError, match="maxiter"):
+        solve_scenario(spec, maxiter=0)
+    with pytest.raises(OracleError, match="model"):
+        solve_scenario(spec, model="v9")
+    with pytest.raises(OracleError, match="road"):
+        solve_scenario({"type": "iso8608", "road_class": "Q", "speed": 20.0, "seed": 1})
+    with pytest.raises(OracleError, match="terminate_on_bump_stop"):
+        solve_scenario(spec, {"terminate_on_bump_stop": True})
+    with pytest.raises(OracleError, match="passive car ignores"):
+        ReturnModel({**scenario_config(None, "v0", 1.0), "damper": "passive"})
+    with pytest.raises(OracleError, match="horizon"):
+        PreviewMPC(horizon=0)
+    with pytest.raises(OracleError, match="replan"):
+        PreviewMPC(horizon=5, replan=6)
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "mr_suspension_env.cli", "oracle", *args], capture_output=True,
+                          text=True, timeout=600, cwd=ROOT)
+
+
+def test_oracle_cli_names_bad_scenarios_and_writes_its_result(tmp_path):
+    res = _cli("--scenario", "iso-X-20")
+    assert res.returncode == 2 and "unknown scenario 'iso-X-20'" in res.stderr and "iso-C-20" in res.stderr
+    res = _cli("--scenario", "bump", "--seed", "-1")
+    assert res.returncode == 2 and "--seed" in res.stderr
+    suite = tmp_path / "suite.yml"
+    suite.write_text("seeds: [9001]\nduration: 0.5\nscenarios:\n"
+                     "  iso-C-20: {type: iso8608, road_class: C, speed: 20}\n")
+    out = tmp_path / "o.json"
+    res = _cli("--scenario", "iso-C-20", "--suite", str(suite), "--starts", "zero", "--cache", "none",
+               "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    data = json.loads(out.read_text())
+    assert len(data["volts"]) == 50 and data["return"] == data["reached"]["zero"] and "oracle return" in res.stdout
+    res = _cli("--scenario", "iso-C-20", "--suite", str(suite), "--starts", "zero", "--out", str(out))
+    assert res.returncode == 2 and "exists" in res.stderr and json.loads(out.read_text()) == data  # kept
+
+
+def test_evaluate_with_oracle_and_mpc_reports_the_gap_closed(tmp_path):
+    suite = tmp_path / "suite.yml"
+    suite.write_text("seeds: [9001, 9002]\nduration: 0.6\nscenarios:\n"
+                     "  iso-C-20: {type: iso8608, road_class: C, speed: 20}\n  bump: {type: bump, height: 0.05, "
+                     "length: 2.0, speed: 10.0, start: 0.1}\n")
+    out = tmp_path / "out"
+    res = subprocess.run([sys.executable, str(ROOT / "evaluate.py"), "--no-progress", "--policies", "hybrid", "mpc",
+                          "oracle", "--suite", str(suite), "--out", str(out), "--mpc-horizon", "10",
+                          "--oracle-cache", str(tmp_path / "cache")], capture_output=True, text=True, timeout=600,
+                         cwd=ROOT)
+    assert res.returncode == 0, res.stderr
+    rows = json.loads((out / "metrics.json").read_text())["rows"]
+    assert {r["policy"] for r in rows} == {"passive", "hybrid", "mpc-H10", "oracle"}  # passive added
+    for r in rows:
+        if r["policy"] == "passive":
+            assert r["gap_closed"] == 0.0
+        elif r["policy"] == "oracle":
+            assert r["gap_closed"] == 1.0
+        else:
+            assert r["gap_closed"] <= 1.0 + 1e-9
+    report = (out / "report.md").read_text()
+    assert "| mean gap closed |" in report and "| oracle | 1.00 |" in report and "## Planning cost" in report
+    # one per distinct episode: the ISO road per seed, the bump (no seed) once
+    assert len(list((tmp_path / "cache").glob("*.json"))) == 3
+    bad = subprocess.run([sys.executable, str(ROOT / "evaluate.py"), "--no-progress", "--policies", "mpc",
+                          "--suite", str(suite), "--out", str(tmp_path / "o2"), "--mpc-horizon", "0"],
+                         capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert bad.returncode == 2 and "mpc horizon must be a positive integer, got 0" in bad.stderr
