@@ -27,7 +27,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mpc-horizon", type=int, default=50, help="the preview MPC's horizon in control steps "
                    "(policy 'mpc'; default 50 = 0.5 s at 100 Hz)")
     p.add_argument("--mpc-replan", type=int, default=1, help="the preview MPC re-plans every N steps (default 1)")
-    p.add_argument("--mpc-maxiter", type=int, default=30, help="L-BFGS-B iterations per MPC plan (default 30)")
+    p.add_argument("--mpc-maxiter", type=int, default=20, help="L-BFGS-B iterations per MPC plan (default 20)")
     p.add_argument("--oracle-cache", default="default", help="folder of the oracle's cached optima (policy "
                    "'oracle'; default $MR_SUSPENSION_CACHE/oracle or ~/.cache/mr-suspension-env/oracle); "
                    "'none': no cache")

@@ -32,7 +32,7 @@ class PreviewMPC:
     damper = "mr"
     observation_config: Mapping[str, Any] = {}
 
-    def __init__(self, horizon: int = 50, replan: int = 1, maxiter: int = 30) -> None:
+    def __init__(self, horizon: int = 50, replan: int = 1, maxiter: int = 20) -> None:
         for name, value in (("horizon", horizon), ("replan", replan), ("maxiter", maxiter)):
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
                 raise OracleError(f"mpc {name} must be a positive integer, got {value!r}")

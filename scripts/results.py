@@ -111,6 +111,35 @@ def _iso_summary(metrics: Path) -> dict[str, dict[str, float]]:
                 "airborne": mean(p, "airborne_share"), "stops": mean(p, "stops_share")} for p in policies}
 
 
+def _headroom(metrics: Path) -> str:
+    """Per ISO scenario: the returns of passive, the best tuned law, the best learned policy, the preview
+    MPC and the oracle, and the share of the passive-to-oracle gap each closes (means over the seeds)."""
+    rows = [r for r in json.loads(metrics.read_text())["rows"] if r["scenario"].startswith("iso-")]
+    scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
+
+    def mean(p: str, key: str, sc: str | None = None) -> float:
+        vals = [r[key] for r in rows if r["policy"] == p and (sc is None or r["scenario"] == sc)]
+        return sum(vals) / len(vals)
+
+    policies = list(dict.fromkeys(r["policy"] for r in rows))
+    laws = [p for p in policies if p not in ("passive", "oracle") and not p.startswith("mpc") and ":" not in p]
+    learned = [p for p in policies if ":" in p]
+    mpc = next(p for p in policies if p.startswith("mpc"))
+    law = max(laws, key=lambda p: mean(p, "return"))
+    agent = max(learned, key=lambda p: mean(p, "return"))
+    cols = [("passive", "passive"), (f"best tuned law ({law})", law), (f"best learned ({agent})", agent),
+            (f"preview MPC ({mpc})", mpc), ("oracle", "oracle")]
+    lines = ["| scenario | " + " | ".join(f"{c} return" for c, _ in cols) + " | gap closed: law | learned | MPC |",
+             "|---|" + "---|" * (len(cols) + 3)]
+    for sc in [*scenarios, None]:
+        cells = [f"{mean(p, 'return', sc):.0f}" for _, p in cols]
+        gaps = [f"{100 * mean(p, 'gap_closed', sc):.1f} %" for p in (law, agent, mpc)]
+        name = sc or "**mean of the ISO scenarios**"
+        lines.append(f"| {name} | " + " | ".join(cells + gaps) + " |")
+    return ("Return per ISO scenario (mean over the 3 evaluation seeds; higher is better) and the share of the "
+            "passive-to-oracle gap closed, (R − R_passive)/(R_oracle − R_passive).\n\n" + "\n".join(lines) + "\n")
+
+
 def _model_comparison(out: Path) -> str:
     """Every policy of the main benchmark on MRQuarterCar-v0 beside -v1 (the same suite and policies)."""
     v0, v1 = _iso_summary(out / "benchmark" / "metrics.json"), _iso_summary(out / "benchmark_v1" / "metrics.json")
@@ -163,6 +192,10 @@ def collect(out: Path, runs: Path) -> None:
     (docs / "results" / "benchmark_v1.md").write_text(_stamp(v1_note) + _model_comparison(out))
     v1_report = (out / "benchmark_v1" / "report.md").read_text()
     (bench / "report_v1.md").write_text(v1_report)
+    for name, folder in (("headroom", "benchmark"), ("headroom_v1", "benchmark_v1")):
+        model = "-v1" if name.endswith("v1") else ""
+        note = f"`evaluate.py{' --model v1' if model else ''} ... mpc oracle --out out/{folder}`"
+        (docs / "results" / f"{name}.md").write_text(_stamp(note) + _headroom(out / folder / "metrics.json"))
 
 
 def spliced(readme: str) -> str:

@@ -22,11 +22,12 @@ $PY train.py --algo sac --seed 0 --run-dir runs/sac_seed0 --force "${SAC_STEPS[@
 $PY train.py --algo ppo --env-id MRQuarterCar-v1 --seed 0 --run-dir runs/ppo_v1_seed0 --force "${PPO_STEPS[@]}"
 BASELINES=(passive mr-0V mr-2V constant skyhook skyhook_continuous groundhook hybrid add sh_add clipped_optimal
   inverse_model)
-$PY evaluate.py --policies "${BASELINES[@]}" runs/ppo_seed0 runs/sac_seed0 runs/ppo_v1_seed0 --out out/benchmark \
-  --force
+# mpc: the preview MPC; oracle: the clairvoyant optimum of every episode (cached, see README "Headroom")
+$PY evaluate.py --policies "${BASELINES[@]}" runs/ppo_seed0 runs/sac_seed0 runs/ppo_v1_seed0 mpc oracle \
+  --out out/benchmark --force --workers 2
 # the same on MRQuarterCar-v1 (baselines with their v1-tuned values; PPO trained on v0 and on v1)
-$PY evaluate.py --model v1 --policies "${BASELINES[@]}" runs/ppo_seed0 runs/sac_seed0 runs/ppo_v1_seed0 \
-  --out out/benchmark_v1 --force --no-progress
+$PY evaluate.py --model v1 --policies "${BASELINES[@]}" runs/ppo_seed0 runs/sac_seed0 runs/ppo_v1_seed0 mpc oracle \
+  --out out/benchmark_v1 --force --no-progress --workers 2
 # the same classic laws on the fitted real damper (commands in A over its 0–1 A range)
 $PY evaluate.py --policies passive mr-0V mr-max hybrid --env-config '{mr_damper: measured}' --out out/benchmark_measured \
   --force --no-progress
