@@ -33,6 +33,8 @@ Modules, one job each:
 - ``one_car``: few cars, one at a time in registers.
 - ``blocks``: many cars, structure-of-arrays blocks on all cores.
 - ``dense``: output between substeps for ``simulate()`` (RK4's continuous extension).
+- ``tangent``: derivatives of the one-car steps (forward mode) and the adjoint pass, for gradients of a
+  return with respect to the commands (``agents/oracle.py``, ``agents/mpc.py``).
 - ``rollout``: the entry points, which pick the path.
 """
 

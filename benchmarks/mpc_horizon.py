@@ -1,0 +1,80 @@
+"""What road preview is worth: the preview MPC's share of the passive-to-oracle gap against its horizon.
+
+On the 9 ISO scenarios of the evaluation suite (its first evaluation seed, full 10 s episodes), the
+preview MPC (``agents.mpc.PreviewMPC``, re-planning every step) at horizons of 5, 10, 25 and 50 control
+steps (0.05–0.5 s of road ahead), beside the passive car, the tuned hybrid law and the oracle (read
+from the oracle cache when the main job has filled it, else solved here). Prints and writes the mean
+gap closed, (R − R_passive)/(R_oracle − R_passive), and the planning cost per step.
+
+Run: ``.venv/bin/python benchmarks/mpc_horizon.py [--model v0|v1] [--out FILE.md]`` (README: ``--out
+docs/results/mpc_horizon.md``, then ``scripts/results.py splice``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from agents.baselines import env_config_for, make_controller
+from agents.mpc import PreviewMPC
+from agents.oracle import default_cache_dir, scenario_config, solve_scenario
+from agents.rollout import run_episodes
+from agents.suite import ISO_PREFIX, load_suite
+from mr_suspension_env.batch import road_from_spec
+from mr_suspension_env.config import merge_config
+
+HORIZONS = (5, 10, 25, 50)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--model", choices=("v0", "v1"), default="v0")
+    p.add_argument("--out", help="write the README table (Markdown) here")
+    args = p.parse_args(argv)
+    suite = load_suite(seeds=1)
+    episodes = [(n, s, spec) for n, s, spec in suite.road_specs() if n.startswith(ISO_PREFIX)]
+    cfg = scenario_config(None, args.model, suite.duration)
+    roads = [road_from_spec(spec, suite.duration) for _, _, spec in episodes]
+    n = len(roads)
+
+    def returns(policy, run_cfg):
+        return run_episodes(policy, run_cfg, n, 0, roads=roads)[0]
+
+    passive = make_controller("passive", model=args.model)
+    r_passive = returns(passive, merge_config(cfg, env_config_for(passive, {})))
+    hybrid = make_controller("hybrid", model=args.model)
+    r_hybrid = returns(hybrid, cfg)
+    r_oracle = np.array([solve_scenario(spec, None, args.model, suite.duration, cache_dir=default_cache_dir())[0].ret
+                         for _, _, spec in episodes])
+
+    def gap(r):
+        return float(np.mean((r - r_passive) / (r_oracle - r_passive)))
+
+    rows = [f"| tuned hybrid law (no preview) | – | {np.mean(r_hybrid):.0f} | {100 * gap(r_hybrid):.1f} % | – |"]
+    print(f"passive {np.mean(r_passive):.0f}, hybrid {np.mean(r_hybrid):.0f} ({100 * gap(r_hybrid):.1f} %), "
+          f"oracle {np.mean(r_oracle):.0f}")
+    for h in HORIZONS:
+        mpc = PreviewMPC(horizon=h)
+        r = returns(mpc, cfg)
+        print(f"MPC H={h}: {np.mean(r):.0f}, gap closed {100 * gap(r):.1f} %, {mpc.ms_per_step:.1f} ms/step")
+        rows.append(f"| preview MPC | {h} ({h / cfg['control_frequency']:.2f} s) | {np.mean(r):.0f} | "
+                    f"{100 * gap(r):.1f} % | {mpc.ms_per_step:.1f} ms |")
+    rows.append(f"| oracle (the whole road) | – | {np.mean(r_oracle):.0f} | 100 % | – |")
+    if args.out:
+        cmd = "benchmarks/mpc_horizon.py " + " ".join(shlex.quote(a) for a in (argv or sys.argv[1:]))
+        Path(args.out).write_text(
+            f"_Made by `.venv/bin/python {cmd.strip()}` on MRQuarterCar-{args.model}: the 9 ISO scenarios, seed "
+            f"{suite.seeds[0]}; passive mean return {np.mean(r_passive):.0f}._\n\n"
+            "| policy | horizon (steps) | mean return | mean gap closed | planning per step |\n|---|---|---|---|---|\n"
+            + "\n".join(rows) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
