@@ -81,22 +81,24 @@ def oracle_commands(suite: Suite, env_config: Mapping[str, Any], model: str, cac
     from .oracle import solve_scenario
 
     specs = [spec for _, _, spec in suite.road_specs()]
-    args = [(spec, dict(env_config), model, suite.duration) for spec in specs]
-    bar = tqdm(total=len(specs), desc="oracle", disable=not progress)
-    if workers > 1 and len(specs) > 1:
+    # a road without a seed (harmonic, step, bump) is the same episode under every evaluation seed: once
+    unique = list({json.dumps(spec, sort_keys=True): spec for spec in specs}.values())
+    args = [(spec, dict(env_config), model, suite.duration) for spec in unique]
+    bar = tqdm(total=len(unique), desc="oracle", disable=not progress)
+    solved = []
+    if workers > 1 and len(unique) > 1:
         # spawn: numba's thread pool does not survive a fork
-        with ProcessPoolExecutor(min(workers, len(specs)), mp_context=get_context("spawn")) as pool:
-            futures = [pool.submit(solve_scenario, *a, cache_dir=cache_dir) for a in args]
-            results = []
-            for f in futures:
-                results.append(f.result()[0])
+        with ProcessPoolExecutor(min(workers, len(unique)), mp_context=get_context("spawn")) as pool:
+            for f in [pool.submit(solve_scenario, *a, cache_dir=cache_dir) for a in args]:
+                solved.append(f.result()[0])
                 bar.update()
     else:
-        results = []
         for a in args:
-            results.append(solve_scenario(*a, cache_dir=cache_dir)[0])
+            solved.append(solve_scenario(*a, cache_dir=cache_dir)[0])
             bar.update()
     bar.close()
+    by_spec = {json.dumps(spec, sort_keys=True): r for spec, r in zip(unique, solved, strict=True)}
+    results = [by_spec[json.dumps(spec, sort_keys=True)] for spec in specs]
     return np.array([r.volts for r in results]), results
 
 

@@ -14,6 +14,7 @@ section: ``--out docs/results/bench_oracle.md``, then ``scripts/results.py splic
 from __future__ import annotations
 
 import argparse
+import datetime as dt
 import shlex
 import sys
 import time
@@ -81,7 +82,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.out:
         cmd = "benchmarks/bench_oracle.py " + " ".join(shlex.quote(a) for a in (argv or sys.argv[1:]))
         Path(args.out).write_text(
-            f"_Made by `.venv/bin/python {cmd.strip()}` (medians over {args.repeats} repeats, this 2-core machine)._"
+            f"_Made by `.venv/bin/python {cmd.strip()}` on {dt.date.today().isoformat()} (medians over {args.repeats} "
+            "repeats, this 2-core machine)._"
             "\n\n| env | exact gradient (1000 commands) | finite differences (2000 cars, one batch) | ratio | "
             "oracle solve (defaults, no cache) | oracle return (from each start) | preview MPC return | "
             "MPC cost per step |\n|---|---|---|---|---|---|---|---|\n" + "\n".join(rows) + "\n")

@@ -13,6 +13,7 @@ docs/results/mpc_horizon.md``, then ``scripts/results.py splice``).
 from __future__ import annotations
 
 import argparse
+import datetime as dt
 import shlex
 import sys
 from pathlib import Path
@@ -69,7 +70,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.out:
         cmd = "benchmarks/mpc_horizon.py " + " ".join(shlex.quote(a) for a in (argv or sys.argv[1:]))
         Path(args.out).write_text(
-            f"_Made by `.venv/bin/python {cmd.strip()}` on MRQuarterCar-{args.model}: the 9 ISO scenarios, seed "
+            f"_Made by `.venv/bin/python {cmd.strip()}` on {dt.date.today().isoformat()}, MRQuarterCar-{args.model}: "
+            f"the 9 ISO scenarios, seed "
             f"{suite.seeds[0]}; passive mean return {np.mean(r_passive):.0f}._\n\n"
             "| policy | horizon (steps) | mean return | mean gap closed | planning per step |\n|---|---|---|---|---|\n"
             + "\n".join(rows) + "\n")

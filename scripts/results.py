@@ -32,7 +32,7 @@ def _stamp(what: str) -> str:
 
 def _ranking(report: str) -> str:
     """The ISO ranking table of an evaluate.py report."""
-    section = report.split("## Ranking over the ISO 8608 scenarios", 1)[1]
+    section = report.split("## Ranking over the ISO 8608 scenarios", 1)[1].split("\n## ", 1)[0]
     return "\n".join(line for line in section.splitlines() if line.startswith("|")) + "\n"
 
 

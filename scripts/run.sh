@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The main job: set up, reproduce the paper's section 4, train PPO and SAC with the default configs (and
-# PPO on MRQuarterCar-v1), and benchmark them against every baseline on v0 and on v1. Outputs: out/paper/,
+# PPO on MRQuarterCar-v1), and benchmark them against every baseline, the preview MPC and the oracle on
+# v0 and on v1. Outputs: out/paper/,
 # runs/, out/benchmark/report.md, out/benchmark_v1/report.md, and the README tables made from them
 # (docs/results/, spliced into README.md by scripts/results.py).
-#   bash scripts/run.sh           full budgets (about 14 minutes on a clean 2-core machine, set-up included)
-#   bash scripts/run.sh --quick   small budgets (about 1 minute), for a look
+#   bash scripts/run.sh           full budgets (about 50 minutes on a clean 2-core machine, set-up included;
+#                                 the oracle rows take about 30 of them the first time, then come from the cache)
+#   bash scripts/run.sh --quick   small training budgets (the benchmark rows as above), for a look
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
