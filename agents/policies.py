@@ -71,6 +71,22 @@ class SeedSet:
     members: tuple[tuple[int, TrainedPolicy], ...]
 
 
+def _run_observation(folder: Path) -> dict[str, Any]:
+    """The observation settings a run (or a seed set's first member) was trained with: its
+    ``env_config.observation`` (empty for the default observation or an unreadable run, which
+    :class:`TrainedPolicy` then reports)."""
+    from .multi_seed import member_dir, read_manifest
+
+    try:
+        manifest = read_manifest(folder)
+        run = member_dir(folder, int(manifest["seeds"][0])) if manifest else folder
+        info = json.loads((run / "run_info.json").read_text())
+        obs = info["hyperparameters"].get("env_config", {}).get("observation", {})
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return {}
+    return dict(obs) if isinstance(obs, dict) else {}
+
+
 def _seed_set(folder: Path, obs_dim: int) -> tuple[str, SeedSet] | None:
     """(label, set) when ``folder`` holds a seed set, else None."""
     from .multi_seed import member_dir, read_manifest
@@ -142,13 +158,18 @@ def resolve_policies(names: Sequence[str] | None, env_config: Mapping[str, Any] 
             c = make_controller(name, v_max=v_max, model=model)
             out.append((name, c, env_config_for(c, base)))
         elif Path(name).is_dir():
-            obs_dim = MRQuarterCarVectorEnv(1).single_observation_space.shape[0]
+            # the benchmark's env with the observation the run was trained on (preview, full state, …)
+            cfg = {**base, "observation": {**base.get("observation", {}), **_run_observation(Path(name))}}
+            try:
+                obs_dim = MRQuarterCarVectorEnv(1, config=cfg).single_observation_space.shape[0]
+            except ValueError as exc:
+                raise EvaluationError(f"{name}: its env_config.observation does not fit the env: {exc}") from None
             found = _seed_set(Path(name), obs_dim)
             if found is not None:
-                out.append((found[0], found[1], dict(base)))
+                out.append((found[0], found[1], cfg))
                 continue
             p = TrainedPolicy(Path(name), obs_dim)
-            out.append((p.name, p, dict(base)))
+            out.append((p.name, p, cfg))
         elif name.endswith(".zip") or "/" in name:
             raise EvaluationError(f"policy {name!r}: no such run folder (give the folder that holds the model)")
         else:

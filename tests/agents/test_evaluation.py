@@ -62,13 +62,16 @@ def test_unknown_policy_or_scenario_is_named_and_leaves_nothing(tmp_path):
     assert res.returncode == 2 and "'moon'" in res.stderr and not out.exists()
 
 
-def _fake_run(folder: Path, preview: int = 0, corrupt: bool = False) -> Path:
+def _fake_run(folder: Path, preview: int = 0, corrupt: bool = False, recorded: bool = False) -> Path:
+    """A run folder with an untrained PPO for observations with ``preview`` road samples; ``recorded``:
+    its run_info says so (``env_config.observation``), as train.py writes it."""
     from stable_baselines3 import PPO
 
     from mr_suspension_env.sb3_vec_env import SB3VecEnv
 
     folder.mkdir(parents=True)
-    (folder / "run_info.json").write_text(json.dumps({"algo": "ppo", "hyperparameters": {"normalize": False}}))
+    hp = {"normalize": False, **({"env_config": {"observation": {"preview_steps": preview}}} if recorded else {})}
+    (folder / "run_info.json").write_text(json.dumps({"algo": "ppo", "hyperparameters": hp}))
     if corrupt:
         (folder / "best_model.zip").write_bytes(b"not a zip at all")
     else:
@@ -97,6 +100,16 @@ def test_a_trained_model_is_evaluated_like_a_baseline(tmp_path):
     assert res.returncode == 0, res.stderr
     rows = csv.DictReader(io.StringIO((out / "metrics.csv").read_text()))
     assert {r["policy"] for r in rows} == {"passive", "ppo:ok"}
+
+
+def test_a_run_is_evaluated_with_the_observation_it_was_trained_on(tmp_path):
+    run = _fake_run(tmp_path / "preview", preview=3, recorded=True)
+    out = tmp_path / "o"
+    res = evaluate_cli("--policies", "passive", str(run), "--scenarios", "paper-step", "--seeds", "1",
+                       "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    rows = csv.DictReader(io.StringIO((out / "metrics.csv").read_text()))
+    assert {r["policy"] for r in rows} == {"passive", "ppo:preview"}
 
 
 def test_existing_output_is_not_replaced_without_force(tmp_path):
