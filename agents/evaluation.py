@@ -72,7 +72,8 @@ def constant_voltage_curve(suite: Suite, env_config: Mapping[str, Any] | None = 
 def oracle_commands(suite: Suite, env_config: Mapping[str, Any], model: str, cache_dir: str | Path | None,
                     workers: int = 1, progress: bool = False) -> tuple[np.ndarray, list[Any]]:
     """The oracle's commands (episodes × steps) for every episode of ``suite.road_specs()`` and its
-    results, solved ``workers`` at a time (processes) or read from ``cache_dir``."""
+    results, solved ``workers`` at a time (processes) or read from ``cache_dir``. Not replayed here:
+    :func:`evaluate` replays them all through :func:`run_policy` and compares."""
     from concurrent.futures import ProcessPoolExecutor
     from multiprocessing import get_context
 
@@ -84,17 +85,18 @@ def oracle_commands(suite: Suite, env_config: Mapping[str, Any], model: str, cac
     # a road without a seed (harmonic, step, bump) is the same episode under every evaluation seed: once
     unique = list({json.dumps(spec, sort_keys=True): spec for spec in specs}.values())
     args = [(spec, dict(env_config), model, suite.duration) for spec in unique]
+    kw = {"cache_dir": cache_dir, "replay": False}
     bar = tqdm(total=len(unique), desc="oracle", disable=not progress)
     solved = []
     if workers > 1 and len(unique) > 1:
         # spawn: numba's thread pool does not survive a fork
         with ProcessPoolExecutor(min(workers, len(unique)), mp_context=get_context("spawn")) as pool:
-            for f in [pool.submit(solve_scenario, *a, cache_dir=cache_dir) for a in args]:
+            for f in [pool.submit(solve_scenario, *a, **kw) for a in args]:
                 solved.append(f.result()[0])
                 bar.update()
     else:
         for a in args:
-            solved.append(solve_scenario(*a, cache_dir=cache_dir)[0])
+            solved.append(solve_scenario(*a, **kw)[0])
             bar.update()
     bar.close()
     by_spec = {json.dumps(spec, sort_keys=True): r for spec, r in zip(unique, solved, strict=True)}

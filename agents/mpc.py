@@ -19,7 +19,6 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-from scipy import optimize
 
 from .oracle import OracleError, ReturnModel
 
@@ -64,15 +63,7 @@ class PreviewMPC:
         lo, hi = self.model.v_min, self.model.v_max
         # the previous plan shifted on by the steps it was used, its last command held
         x0 = np.clip(np.concatenate([self.plans[i, self.age[i]:], np.full(self.age[i], self.plans[i, -1])])[:h], lo, hi)
-        r0, _ = self.model.value_and_gradient(state, road, x0, zi)
-        scale = max(abs(r0), 1e-12)
-
-        def fun(v):
-            r, g = self.model.value_and_gradient(state, road, v, zi)
-            return -r / scale, -g / scale
-
-        res = optimize.minimize(fun, x0, jac=True, method="L-BFGS-B", bounds=[(lo, hi)] * h,
-                                options={"maxiter": self.maxiter, "ftol": 1e-10, "gtol": 1e-8})
+        res = self.model.ascend(state, road, x0, zi, {"maxiter": self.maxiter, "ftol": 1e-10, "gtol": 1e-8})
         self.plans[i, :h] = res.x
         self.plans[i, h:] = res.x[-1]
         self.age[i] = 0

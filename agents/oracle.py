@@ -35,12 +35,12 @@ from scipy import optimize, signal
 from mr_suspension_env import contract
 from mr_suspension_env.batch import CarBatch, road_from_spec
 from mr_suspension_env.config import default_config, episode_steps, merge_config
-from mr_suspension_env.kernel.tangent import N_CHANNELS, N_DIR, adjoint, rollout_jacobians
+from mr_suspension_env.kernel.tangent import CHANNELS, N_CHANNELS, N_DIR, adjoint, rollout_jacobians
+from mr_suspension_env.quarter_car import MODELS
 from mr_suspension_env.simulate import SimulationDiverged
 
-# The kernel channels (``tangent.rollout_jacobians``) each reward source reads.
-_CHANNEL = {"a_body": 0, "sws": 1, "dtl": 2}
-ENV_IDS = {"v0": "MRQuarterCar-v0", "v1": "MRQuarterCar-v1"}
+# The column of ``tangent.rollout_jacobians``' channels each reward source reads.
+_CHANNEL = {name: i for i, name in enumerate(CHANNELS)}
 START_NAMES = ("zero", "max", "best-law", "mpc")
 DEFAULT_STARTS = ("zero", "best-law", "mpc")
 CACHE_VERSION = 1
@@ -121,6 +121,20 @@ class ReturnModel:
         adjoint(self.jac_state, self.jac_channels, g, self.grad)
         return ret, np.where(raw == volts, self.grad, 0.0)
 
+    def ascend(self, state: np.ndarray, road: np.ndarray, x0: np.ndarray, zi: np.ndarray | None,
+               options: Mapping[str, Any]) -> optimize.OptimizeResult:
+        """One bounded L-BFGS-B run (scipy ``options``) on the return from the commands x0, the objective
+        scaled by x0's return so that the solver's tolerances see a number of order 1."""
+        r0, _ = self.value_and_gradient(state, road, x0, zi)
+        scale = max(abs(r0), 1e-12)
+
+        def fun(v):
+            r, g = self.value_and_gradient(state, road, v, zi)
+            return -r / scale, -g / scale
+
+        return optimize.minimize(fun, x0, jac=True, method="L-BFGS-B", bounds=[(self.v_min, self.v_max)] * x0.size,
+                                 options=dict(options))
+
     def maximise(self, state: np.ndarray, road: np.ndarray, starts: Mapping[str, np.ndarray],
                  zi: np.ndarray | None = None, maxiter: int = 2000, tol: float = 1e-10) -> OptimumResult:
         """The best of bounded L-BFGS-B runs from each start sequence (name → (K,) commands)."""
@@ -130,15 +144,8 @@ class ReturnModel:
         iterations = 0
         for name, x0 in starts.items():
             x0 = np.clip(np.asarray(x0, dtype=float), self.v_min, self.v_max)
-            r0, _ = self.value_and_gradient(state, road, x0, zi)
-            scale = max(abs(r0), 1e-12)  # an objective of order 1 for the solver's tolerances
-
-            def fun(v, scale=scale):
-                r, g = self.value_and_gradient(state, road, v, zi)
-                return -r / scale, -g / scale
-
-            res = optimize.minimize(fun, x0, jac=True, method="L-BFGS-B", bounds=[(self.v_min, self.v_max)] * x0.size,
-                                    options={"maxiter": maxiter, "maxfun": 2 * maxiter, "ftol": tol, "gtol": 1e-9})
+            res = self.ascend(state, road, x0, zi, {"maxiter": maxiter, "maxfun": 2 * maxiter, "ftol": tol,
+                                                    "gtol": 1e-9})
             iterations += int(res.nit)
             r, _ = self.value_and_gradient(state, road, res.x, zi)
             reached[name] = r
@@ -164,8 +171,8 @@ class OptimumResult:
 
 def scenario_config(env_config: Mapping[str, Any] | None, model: str, duration: float) -> dict[str, Any]:
     """The merged env config of a benchmark episode (``evaluation.run_policy``'s)."""
-    if model not in ENV_IDS:
-        raise OracleError(f"model must be one of {', '.join(ENV_IDS)}, got {model!r}")
+    if model not in MODELS:
+        raise OracleError(f"model must be one of {', '.join(MODELS)}, got {model!r}")
     try:
         return merge_config(default_config(model), {**dict(env_config or {}), "damper": "mr",
                                                     "episode_duration": float(duration)})
@@ -236,7 +243,7 @@ def default_cache_dir() -> Path:
 
 
 def cache_key(cfg: Mapping[str, Any], road_spec: Mapping[str, Any], model: str, options: Mapping[str, Any]) -> str:
-    payload = json.dumps({"version": CACHE_VERSION, "env_id": ENV_IDS[model], "config": cfg, "road": road_spec,
+    payload = json.dumps({"version": CACHE_VERSION, "env_id": f"MRQuarterCar-{model}", "config": cfg, "road": road_spec,
                           "options": options, "code": _code_hash()}, sort_keys=True, default=repr)
     return hashlib.sha256(payload.encode()).hexdigest()[:24]
 
@@ -282,7 +289,7 @@ def solve_scenario(road_spec: Mapping[str, Any], env_config: Mapping[str, Any] |
             raise RuntimeError(f"oracle replay mismatch on {dict(road_spec)!r}: claimed {result.ret!r}, the env gives "
                                f"{result.replayed!r}")
     if path is not None:
-        _write_cache(path, result, {"env_id": ENV_IDS[model], "road": dict(road_spec), "options": options})
+        _write_cache(path, result, {"env_id": f"MRQuarterCar-{model}", "road": dict(road_spec), "options": options})
     return result, False
 
 

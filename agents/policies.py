@@ -15,6 +15,7 @@ from mr_suspension_env.params import MRDamperParams
 from mr_suspension_env.vector_env import MRQuarterCarVectorEnv
 
 from .baselines import baseline_names, env_config_for, make_controller
+from .report import ORACLE
 from .suite import EvaluationError
 
 
@@ -123,7 +124,7 @@ def newest_runs(root: Path = Path("runs")) -> list[Path]:
     return [run for _, run in sorted(best.values())]
 
 
-ORACLE_NAME = "oracle"  # the clairvoyant optimum (``oracle``): computed per episode by ``evaluation``
+ORACLE_NAME = ORACLE  # the clairvoyant optimum (``oracle``): computed per episode by ``evaluation``
 MPC_NAME = "mpc"  # the preview MPC (``mpc.PreviewMPC``)
 
 

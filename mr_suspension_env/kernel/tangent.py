@@ -23,9 +23,23 @@ import math
 import numpy as np
 from numba import njit
 
-from .layout import KIND_MR, N_STATE, P_A, P_BNEG_KIND, P_KIND, P_KNEG, P_KPOS, P_SIGMA, P_WNEG, P_WPOS, P_ZSPLIT
+from .layout import (
+    KIND_MR,
+    N_OUT,
+    N_STATE,
+    OUTPUT_INDEX,
+    P_A,
+    P_BNEG_KIND,
+    P_KIND,
+    P_KNEG,
+    P_KPOS,
+    P_SIGMA,
+    P_WNEG,
+    P_WPOS,
+    P_ZSPLIT,
+)
 from .one_car import in_two_pieces, split_point, substep
-from .rates import coefficients, contact, hoisted, internal_rate, rates, road_quadratic, road_rates
+from .rates import coefficients, contact, finite, hoisted, internal_rate, rates, record, road_quadratic, road_rates
 from .stroke_map import bouc_wen_z
 
 # Tangent rows carried through a control interval: the state (x_B, v_B, x_W, v_W, y, z, U) and its
@@ -33,8 +47,10 @@ from .stroke_map import bouc_wen_z
 N_CARRY = N_STATE + 4
 # Directions of one interval's derivatives: the 7 start states, then the command.
 N_DIR = N_STATE + 1
-# Reward channels whose derivatives are stored: a_B, SWS, DTL (record columns of ``layout.OUTPUT_NAMES``).
-N_CHANNELS = 3
+# Reward channels whose derivatives are stored (record columns of ``layout.OUTPUT_NAMES``), in this order.
+CHANNELS = ("a_body", "sws", "dtl")
+N_CHANNELS = len(CHANNELS)
+_CHANNEL_COLS = (OUTPUT_INDEX["a_body"], OUTPUT_INDEX["sws"], OUTPUT_INDEX["dtl"])
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -197,7 +213,7 @@ def _sum_jvp(k1, k2, k3, k4, h6, d1, d2, d3, d4, dh6):
 def substep_jvp(start, v, rm, r1_road, h, e_half, mr, q, p, dstart, dv, drm, dr1_road, dh, de_half):
     """``one_car.substep`` and its tangent. start = (x_B, v_B, x_W, v_W, y, z, U, a_B, a_W, ẏ, r) as the
     substep reads them, dstart its tangent (length ``N_CARRY``); returns (the substep's result, the
-    tangent of its first 11 entries, the tangent of f_d)."""
+    tangent of its first 11 entries)."""
     xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1 = start
     dxb, dvb, dxw, dvw, dy, dz, du, dab1, daw1, dyd1, dr1 = dstart
     res = substep(xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1, v, rm, r1_road, h, e_half, mr, q, p)
@@ -229,7 +245,7 @@ def substep_jvp(start, v, rm, r1_road, h, e_half, mr, q, p, dstart, dv, drm, dr1
     xb_n, vb_n, xw_n, vw_n, y_n, z_n = res[0], res[1], res[2], res[3], res[4], res[5]
     _, dend = rates_jvp(mr, xb_n, vb_n, xw_n, vw_n, y_n, z_n, coef_end, r1_road, q,
                         dxb_n, dvb_n, dxw_n, dvw_n, dy_n, dz_n, dcoef_end, dr1_road)
-    return res, (dxb_n, dvb_n, dxw_n, dvw_n, dy_n, dz_n, du_end, dend[0], dend[1], dend[2], dend[3]), dend[4]
+    return res, (dxb_n, dvb_n, dxw_n, dvw_n, dy_n, dz_n, du_end, dend[0], dend[1], dend[2], dend[3])
 
 
 @njit(cache=True, error_model="numpy")
@@ -273,7 +289,7 @@ def two_pieces_jvp(start, t, v, xr0, xrm, xr1, h, mr, q, p, dstart, dt, dv):
     sigma = p[P_SIGMA]
     h1, dh1 = t * h, dt * h
     e1 = math.exp(-sigma * 0.5 * h1)
-    r, dr, _ = substep_jvp(
+    r, dr = substep_jvp(
         start, v, (xr0 + 0.5 * t * (b + 0.5 * t * a), (b + t * a) * inv_h),
         (xr0 + t * (b + t * a), (b + 2.0 * t * a) * inv_h), h1, e1, mr, q, p,
         dstart, dv, ((0.5 * b + 0.5 * t * a) * dt, a * inv_h * dt), ((b + 2.0 * t * a) * dt, 2.0 * a * inv_h * dt),
@@ -282,12 +298,12 @@ def two_pieces_jvp(start, t, v, xr0, xrm, xr1, h, mr, q, p, dstart, dt, dv):
     h2 = h - h1
     e2 = math.exp(-sigma * 0.5 * h2)
     tm, dtm = 0.5 * (1.0 + t), 0.5 * dt
-    _, dres, dfd = substep_jvp(
+    _, dres = substep_jvp(
         r[:11], v, (xr0 + tm * (b + tm * a), (b + 2.0 * tm * a) * inv_h), (xr1, (b + 2.0 * a) * inv_h), h2, e2,
         mr, q, p, dr, dv, ((b + 2.0 * tm * a) * dtm, 2.0 * a * inv_h * dtm), (0.0, 0.0), -dh1,
         sigma * 0.5 * dh1 * e2,
     )
-    return res, dres, dfd
+    return res, dres
 
 
 @njit(cache=True, error_model="numpy")
@@ -309,7 +325,7 @@ def rollout_jacobians(state, volts, road, h, m, p, states_out, channels, jac_sta
     states_out[0] = s
     tan = np.zeros((N_DIR, N_CARRY))
     nxt = np.zeros((N_DIR, N_CARRY))
-    dfd = np.zeros(N_DIR)
+    rec = np.empty(N_OUT)
     for k in range(volts.shape[0]):
         o = 2 * m * k
         vr_start = road_rates(road[o], road[o + 1], road[o + 2], inv_h)[0]
@@ -334,37 +350,28 @@ def rollout_jacobians(state, volts, road, h, m, p, states_out, channels, jac_sta
             vr0, vrm, vr1 = road_rates(x0, xm, x1, inv_h) if q[17] else (0.0, 0.0, 0.0)
             res = cur + (0.0,)  # noqa: RUF005 (numba) typed as the substep result; set by the loop below
             for d in range(N_DIR):
-                dt_ = tan[d]
-                res, dres, dfd_d = substep_jvp(
-                    cur, v, (xm, vrm), (x1, vr1), h, e_half, mr, q, p,
-                    (dt_[0], dt_[1], dt_[2], dt_[3], dt_[4], dt_[5], dt_[6], dt_[7], dt_[8], dt_[9], dt_[10]),
-                    1.0 if d == N_STATE else 0.0, (0.0, 0.0), (0.0, 0.0), 0.0, 0.0,
-                )
+                t_ = tan[d]
+                dstart = (t_[0], t_[1], t_[2], t_[3], t_[4], t_[5], t_[6], t_[7], t_[8], t_[9], t_[10])
+                dv = 1.0 if d == N_STATE else 0.0
+                res, dres = substep_jvp(cur, v, (xm, vrm), (x1, vr1), h, e_half, mr, q, p, dstart, dv, (0.0, 0.0),
+                                        (0.0, 0.0), 0.0, 0.0)
                 if split:
-                    t, dts = split_point_jvp(cur, x0, vr0, res[0], res[2], res[3], res[10], x1, vr1, q,
-                                             (dt_[0], dt_[1], dt_[2], dt_[3], dt_[4], dt_[5], dt_[6], dt_[7], dt_[8],
-                                              dt_[9], dt_[10]), dres)
+                    t, dts = split_point_jvp(cur, x0, vr0, res[0], res[2], res[3], res[10], x1, vr1, q, dstart, dres)
                     if t < 1.0:
-                        res, dres, dfd_d = two_pieces_jvp(
-                            cur, t, v, x0, xm, x1, h, mr, q, p,
-                            (dt_[0], dt_[1], dt_[2], dt_[3], dt_[4], dt_[5], dt_[6], dt_[7], dt_[8], dt_[9], dt_[10]),
-                            dts, 1.0 if d == N_STATE else 0.0,
-                        )
+                        res, dres = two_pieces_jvp(cur, t, v, x0, xm, x1, h, mr, q, p, dstart, dts, dv)
                 for i in range(N_CARRY):
                     nxt[d, i] = dres[i]
-                dfd[d] = dfd_d
             tan[:, :] = nxt
             cur = (res[0], res[1], res[2], res[3], res[4], res[5], res[6], res[7], res[8], res[9], res[10])
         xb, vb, xw, vw, y, z, u, ab, aw = cur[0], cur[1], cur[2], cur[3], cur[4], cur[5], cur[6], cur[7], cur[8]
-        if not (math.isfinite(xb) and math.isfinite(vb) and math.isfinite(xw) and math.isfinite(vw)
-                and math.isfinite(y) and math.isfinite(z) and math.isfinite(ab) and math.isfinite(aw)):
+        if not finite(xb, vb, xw, vw, y, z, ab, aw):
             return k
         s[0], s[1], s[2], s[3], s[4], s[5], s[6] = xb, vb, xw, vw, y, z, u
         states_out[k + 1] = s
         xr_end = road[o + 2 * m]
-        _, tire, _, _ = contact_jvp(xb - xw, xr_end, vr1, xw, vw, q, 0.0, 0.0, 0.0, 0.0, 0.0)
-        channels[k, 0], channels[k, 1] = ab, xb - xw
-        channels[k, 2] = tire if q[17] else q[9] * (xr_end - xw)
+        record(rec, xb, vb, ab, xw, vw, aw, res[11], y, z, u, (xr_end, vr1), q)  # the rollouts' own record
+        for c in range(N_CHANNELS):
+            channels[k, c] = rec[_CHANNEL_COLS[c]]
         for d in range(N_DIR):
             for i in range(N_STATE):
                 jac_state[k, i, d] = tan[d, i]
