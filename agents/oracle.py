@@ -98,6 +98,9 @@ class ReturnModel:
         gradient (K,); zi: the Wk filter's state at the start (zeros when None). Commands outside the
         damper's range are clipped, as the env clips them (their gradient is then 0)."""
         raw = np.asarray(volts, dtype=float)
+        if not np.isfinite(raw).all():
+            i = int(np.argmin(np.isfinite(raw)))
+            raise OracleError(f"commands must be finite volts; command {i} is {float(raw[i])!r}")
         volts = np.clip(raw, self.v_min, self.v_max)
         k = volts.size
         self._buffers(k)

@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from mr_suspension_env.quarter_car import MODELS
+from mr_suspension_env.simulate import SimulationDiverged
 
 from .evaluate_cli import _env_config
 from .oracle import DEFAULT_STARTS, START_NAMES, OracleError, default_cache_dir, solve_scenario
@@ -43,6 +44,12 @@ def main(argv: Sequence[str] | None = None, prog: str = "mr-suspension oracle") 
     except (EvaluationError, OracleError) as exc:
         print(f"oracle: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # an unwritable cache folder, a vanished suite file
+        print(f"oracle: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except SimulationDiverged as exc:
+        print(f"oracle: simulation failed: {exc}", file=sys.stderr)
+        return 1
     how = "cached" if hit else f"{res.seconds:.1f} s of optimisation, {res.iterations} iterations"
     print(f"{args.scenario} seed {seed} (MRQuarterCar-{args.model}): oracle return {res.ret:.6g} from the "
           f"{res.start} start ({how})")

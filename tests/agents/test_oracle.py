@@ -161,6 +161,12 @@ def test_bad_oracle_and_mpc_settings_are_named():
         solve_scenario(spec, {"terminate_on_bump_stop": True})
     with pytest.raises(OracleError, match="passive car ignores"):
         ReturnModel({**scenario_config(None, "v0", 1.0), "damper": "passive"})
+    cfg = scenario_config(None, "v0", 0.1)
+    rm = ReturnModel(cfg)
+    road = rm.road_samples(road_from_spec(spec, 0.1), 10)
+    with pytest.raises(OracleError, match="command 3 is nan"):
+        rm.value_and_gradient(episode_start(cfg, road_from_spec(spec, 0.1))[0], road,
+                              np.array([0.0, 1.0, 2.0, np.nan, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]))
     with pytest.raises(OracleError, match="horizon"):
         PreviewMPC(horizon=0)
     with pytest.raises(OracleError, match="replan"):
