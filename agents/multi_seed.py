@@ -13,7 +13,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
-from .training import _algo_class, load_hyperparameters, train
+from .training import ENV_ID, _algo_class, load_hyperparameters, train
 
 MANIFEST = "seeds.json"
 
@@ -51,6 +51,7 @@ def train_seeds(
     set_dir: str | Path | None = None,
     force: bool = False,
     log: Callable[[str], None] = print,
+    env_id: str = ENV_ID,
 ) -> dict[str, Any]:
     """Train ``algo`` once per seed, ``workers`` processes at a time. Every folder is checked before
     anything starts, so an existing run is never half-replaced; a failed seed does not stop the others."""
@@ -60,7 +61,7 @@ def train_seeds(
         raise ValueError(f"--seeds has duplicates: {seeds}")
     if workers < 1:
         raise ValueError(f"--workers must be positive, got {workers}")
-    load_hyperparameters(algo, config_path)  # a bad config fails here, not in K processes
+    load_hyperparameters(algo, config_path, env_id)  # a bad config fails here, not in K processes
     root = Path(set_dir) if set_dir else Path("runs") / f"{algo}_seeds"
     taken = [str(member_dir(root, s)) for s in seeds if member_dir(root, s).exists() and
              any(member_dir(root, s).iterdir())]
@@ -70,11 +71,16 @@ def train_seeds(
     if old is not None and old["algo"] != algo and not force:
         raise FileExistsError(f"{root} holds a {old['algo']} seed set, not {algo}; pass --force or another --run-dir")
     root.mkdir(parents=True, exist_ok=True)
-    members = sorted(set(seeds) | (set(old["seeds"]) if old and old["algo"] == algo else set()))
-    manifest = {"algo": algo, "seeds": members, "config_file": str(config_path) if config_path else None}
+    same = old is not None and old["algo"] == algo and old.get("env_id", ENV_ID) == env_id
+    members = sorted(set(seeds) | (set(old["seeds"]) if same else set()))
+    if old is not None and old.get("env_id", ENV_ID) != env_id and not force:
+        raise FileExistsError(f"{root} holds a seed set on {old.get('env_id', ENV_ID)}, not {env_id}; pass --force or "
+                              f"another --run-dir")
+    manifest = {"algo": algo, "env_id": env_id, "seeds": members,
+                "config_file": str(config_path) if config_path else None}
     (root / MANIFEST).write_text(json.dumps(manifest, indent=2))
     jobs = [dict(algo=algo, config_path=config_path, timesteps=timesteps, seed=s, n_envs=n_envs,
-                 run_dir=member_dir(root, s), force=force, progress_bar=False) for s in seeds]
+                 run_dir=member_dir(root, s), force=force, progress_bar=False, env_id=env_id) for s in seeds]
     results: dict[int, dict[str, Any]] = {}
     errors: dict[int, str] = {}
 

@@ -26,7 +26,7 @@ class TrainedPolicy:
     damper = "mr"
 
     def __init__(self, run_dir: Path, observation_dim: int) -> None:
-        from stable_baselines3 import PPO, SAC
+        from .training import ALGOS, BEST_NORMALIZE, CHECKPOINT_NORMALIZE, _algo_class
 
         self.run_dir = run_dir
         info_path = run_dir / "run_info.json"
@@ -38,8 +38,10 @@ class TrainedPolicy:
         model_path = next((run_dir / n for n in ("best_model.zip", "final_model.zip") if (run_dir / n).exists()), None)
         if model_path is None:
             raise EvaluationError(f"{run_dir}: no best_model.zip or final_model.zip")
+        if algo not in ALGOS:
+            raise EvaluationError(f"{info_path}: unknown algo {algo!r} (one of {', '.join(ALGOS)})")
         try:
-            self.model = {"ppo": PPO, "sac": SAC}[algo].load(model_path, device="cpu")
+            self.model = _algo_class(algo).load(model_path, device="cpu")
         except Exception as exc:  # a corrupt zip raises many kinds of errors
             raise EvaluationError(f"{model_path}: cannot load the model ({type(exc).__name__}: {exc})") from None
         shape = self.model.observation_space.shape
@@ -47,9 +49,11 @@ class TrainedPolicy:
             raise EvaluationError(f"{model_path}: trained for observations of shape {shape}, but the evaluation env "
                                   f"gives ({observation_dim},)")
         self.normalizer = None
-        norm = run_dir / "vecnormalize.pkl"
-        if not norm.exists():
-            norm = run_dir / "checkpoint_vecnormalize.pkl"
+        # the statistics the loaded model was validated with: best_model.zip's own where saved (runs since
+        # 2026-12-14), else the final ones (an older run's best model then scores slightly off its record)
+        names = ([BEST_NORMALIZE] if model_path.name == "best_model.zip" else []) + ["vecnormalize.pkl",
+                                                                                     CHECKPOINT_NORMALIZE]
+        norm = next((run_dir / n for n in names if (run_dir / n).exists()), run_dir / "vecnormalize.pkl")
         if info["hyperparameters"].get("normalize") and norm.exists():
             try:
                 with norm.open("rb") as fh:
@@ -73,9 +77,11 @@ class SeedSet:
 
 
 def _run_observation(folder: Path) -> dict[str, Any]:
-    """The observation settings a run (or a seed set's first member) was trained with: its
-    ``env_config.observation`` (empty for the default observation or an unreadable run, which
-    :class:`TrainedPolicy` then reports)."""
+    """The observation settings a run (or a seed set's first member) was trained with: its task's
+    (``MRQuarterCarPreview-v0``: the road preview) under its ``env_config.observation`` (empty for the
+    default observation or an unreadable run, which :class:`TrainedPolicy` then reports)."""
+    from mr_suspension_env.tasks import TASKS
+
     from .multi_seed import member_dir, read_manifest
 
     try:
@@ -83,9 +89,10 @@ def _run_observation(folder: Path) -> dict[str, Any]:
         run = member_dir(folder, int(manifest["seeds"][0])) if manifest else folder
         info = json.loads((run / "run_info.json").read_text())
         obs = info["hyperparameters"].get("env_config", {}).get("observation", {})
+        task = TASKS.get(info.get("env_id"), ("v0", {}))[1].get("observation", {})
     except (OSError, ValueError, KeyError, TypeError, AttributeError):
         return {}
-    return dict(obs) if isinstance(obs, dict) else {}
+    return {**task, **obs} if isinstance(obs, dict) else dict(task)
 
 
 def _seed_set(folder: Path, obs_dim: int) -> tuple[str, SeedSet] | None:

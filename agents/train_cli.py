@@ -15,7 +15,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--timesteps", type=int, help="override n_timesteps (with --sweep: each trial's budget)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--env-id", default=ENV_ID, choices=ENV_IDS, help=f"the task, its section of the config "
-                   f"(default {ENV_ID}, the only one of --seeds and --sweep; --resume keeps the run's own)")
+                   f"(default {ENV_ID}, the only one of --sweep; --resume keeps the run's own)")
     p.add_argument("--n-envs", type=int, help="override n_envs")
     p.add_argument("--run-dir", help="run folder (default runs/<algo>_seed<seed>, runs/<algo>_seeds with --seeds, "
                    "runs/sweep_<algo> with --sweep)")
@@ -54,8 +54,10 @@ def _check(args: argparse.Namespace) -> str | None:
         return "--sweep cannot be combined with " + ("--seeds" if args.seeds else "--resume")
     if args.seeds and args.resume:
         return "--seeds cannot be combined with --resume (resume each seed's folder on its own)"
-    if args.env_id != ENV_ID and (args.sweep or args.seeds):
-        return f"--env-id {args.env_id}: seed sets and sweeps train on {ENV_ID} only (so far); train one seed at a time"
+    if args.env_id != ENV_ID and args.sweep:
+        return f"--env-id {args.env_id}: sweeps train on {ENV_ID} only (so far)"
+    if args.algo == "dagger" and args.sweep:
+        return "--sweep tunes ppo or sac; dagger has no search space"
     if args.workers < 1:
         return f"--workers must be positive, got {args.workers}"
     if args.workers > 1 and not args.seeds:
@@ -94,7 +96,7 @@ def _run_seeds(args: argparse.Namespace) -> int:
 
     try:
         s = train_seeds(args.algo, args.seeds, workers=args.workers, config_path=args.config, timesteps=args.timesteps,
-                        n_envs=args.n_envs, set_dir=args.run_dir, force=args.force)
+                        n_envs=args.n_envs, set_dir=args.run_dir, force=args.force, env_id=args.env_id)
     except (ConfigError, FileExistsError, ValueError) as exc:
         return _error(str(exc))
     print(f"{len(s['results'])} of {len(args.seeds)} seeds trained → {s['set_dir']} (evaluate.py --policies "
@@ -131,6 +133,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None, prog: str = "train.py") -> int:
-    p = argparse.ArgumentParser(prog=prog, description="Train PPO or SAC on MRQuarterCar-v0.")
+    p = argparse.ArgumentParser(prog=prog, description="Train PPO, SAC or DAgger (imitation of the preview MPC) on "
+                                "a task (MRQuarterCar-v0 by default).")
     add_arguments(p)
     return run(p.parse_args(argv))

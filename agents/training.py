@@ -25,13 +25,14 @@ import numpy as np
 import yaml
 
 from mr_suspension_env.checks import is_number
+from mr_suspension_env.tasks import TASKS
 
 from .base import load_yaml
 from .config_files import config_file
 
 ENV_ID = "MRQuarterCar-v0"  # the default task
-ENV_IDS = ("MRQuarterCar-v0", "MRQuarterCar-v1")  # the tasks a config file may have a section for
-ALGOS = ("ppo", "sac")
+ENV_IDS = tuple(TASKS)  # the tasks a config file may have a section for
+ALGOS = ("ppo", "sac", "dagger")  # dagger: imitation of the preview MPC (``imitation``), a PPO policy
 PROJECT_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "env_config", "eval_freq", "eval_episodes",
                 "checkpoint_freq", "action_low"}
 # Validation roads: training-sampler roads drawn with this seed. The evaluation suite uses independent
@@ -40,6 +41,9 @@ VALIDATION_SEED = 424242
 CHECKPOINT = "checkpoint.zip"
 CHECKPOINT_BUFFER = "checkpoint_replay_buffer.pkl"
 CHECKPOINT_NORMALIZE = "checkpoint_vecnormalize.pkl"
+# The statistics best_model.zip was validated with (vecnormalize.pkl holds the final model's): the
+# statistics move on after the best validation, and the best model is only reproduced with its own.
+BEST_NORMALIZE = "best_vecnormalize.pkl"
 
 
 class ConfigError(ValueError):
@@ -51,7 +55,7 @@ def _algo_class(algo: str):
 
     if algo not in ALGOS:
         raise ConfigError(f"unknown algorithm {algo!r}; choose one of {', '.join(ALGOS)}")
-    return {"ppo": PPO, "sac": SAC}[algo]
+    return {"ppo": PPO, "sac": SAC, "dagger": PPO}[algo]  # DAgger fits a PPO policy (so PPO can fine-tune it)
 
 
 def default_config_path(algo: str) -> Path:
@@ -59,10 +63,10 @@ def default_config_path(algo: str) -> Path:
 
 
 def model_of(env_id: str) -> str:
-    """"v0" / "v1" of an env id of :data:`ENV_IDS`."""
+    """The car ("v0" / "v1") of an env id of :data:`ENV_IDS`."""
     if env_id not in ENV_IDS:
         raise ConfigError(f"unknown env id {env_id!r}; choose one of {', '.join(ENV_IDS)}")
-    return env_id.rsplit("-", 1)[1]
+    return TASKS[env_id][0]
 
 
 def load_hyperparameters(algo: str, path: str | Path | None = None, env_id: str = ENV_ID) -> dict[str, Any]:
@@ -84,8 +88,16 @@ def load_hyperparameters(algo: str, path: str | Path | None = None, env_id: str 
 
 def check_hyperparameters(algo: str, hp: Mapping[str, Any], source: str, env_id: str = ENV_ID) -> None:
     """Raise :class:`ConfigError` naming ``source`` and the key for anything ``train`` would reject."""
+    if algo == "dagger":
+        from .imitation import check_dagger
+
+        check_dagger(hp, source)
     allowed = set(inspect.signature(_algo_class(algo).__init__).parameters) - {
         "self", "env", "verbose", "seed", "device", "tensorboard_log", "_init_setup_model"}
+    if algo == "dagger":
+        from .imitation import DAGGER_KEYS
+
+        allowed = set(DAGGER_KEYS)
     for key in hp:
         if key not in allowed | PROJECT_KEYS:
             raise ConfigError(
@@ -107,10 +119,12 @@ def check_hyperparameters(algo: str, hp: Mapping[str, Any], source: str, env_id:
     if "action_low" in hp and hp["action_low"] is not None and not hp["action_low"] < 0:
         raise ConfigError(f"{source}: action_low must be below the damper's 0 V, got {hp['action_low']!r}")
     if "env_config" in hp:
-        from mr_suspension_env.config import default_config, merge_config
+        from mr_suspension_env.config import merge_config
+        from mr_suspension_env.tasks import task_config
 
+        model_of(env_id)
         try:
-            merge_config(default_config(model_of(env_id)), hp["env_config"])
+            merge_config(task_config(env_id), hp["env_config"])
         except ValueError as exc:
             raise ConfigError(f"{source}: env_config: {exc}") from None
 
@@ -118,7 +132,7 @@ def check_hyperparameters(algo: str, hp: Mapping[str, Any], source: str, env_id:
 # The value each known key must have (SB3 checks few of them, some only deep inside learn()).
 VALUE_KINDS = {
     "n_timesteps": "count", "n_envs": "count", "eval_freq": "count", "eval_episodes": "count",
-    "checkpoint_freq": "count", "n_steps": "count", "batch_size": "count", "n_epochs": "count",
+    "checkpoint_freq": "count", "epochs": "count", "n_steps": "count", "batch_size": "count", "n_epochs": "count",
     "buffer_size": "count", "learning_starts": "count_or_zero", "gradient_steps": "gradient_steps",
     "target_update_interval": "count",
     "gamma": "unit", "gae_lambda": "unit", "tau": "unit", "learning_rate": "rate", "clip_range": "rate",
@@ -190,11 +204,18 @@ def _package_versions() -> dict[str, str]:
 def _make_vec(n: int, env_config: Mapping[str, Any], fixed_seed: int | None = None, action_low: float | None = None,
               env_id: str = ENV_ID):
     from mr_suspension_env.sb3_vec_env import SB3VecEnv
-    from mr_suspension_env.vector_env import MRQuarterCarV1VectorEnv, MRQuarterCarVectorEnv
 
-    cls = MRQuarterCarV1VectorEnv if model_of(env_id) == "v1" else MRQuarterCarVectorEnv
-    venv = cls(n, config=dict(env_config))  # episodes as long as the config says
+    venv = vector_env_class(env_id)(n, config=dict(env_config))  # episodes as long as the config says
     return SB3VecEnv(venv, reset_seed=fixed_seed, action_low=action_low)
+
+
+def vector_env_class(env_id: str):
+    """The native vector env of a task of :data:`ENV_IDS` (its registered ``vector_entry_point``)."""
+    import gymnasium
+    from gymnasium.envs.registration import load_env_creator
+
+    model_of(env_id)
+    return load_env_creator(gymnasium.spec(env_id).vector_entry_point)
 
 
 def _atomic_save(save, path: Path) -> None:
@@ -389,13 +410,18 @@ def build_model(setup: RunSetup, train_env, verbose: int = 0):
                     tensorboard_log=str(run / "tensorboard"), **kwargs)
     except (AssertionError, TypeError, ValueError) as exc:  # SB3 checks some values only here
         raise ConfigError(f"{setup.algo} rejected the hyperparameters: {exc}") from None
-    record = {"algo": setup.algo, "env_id": setup.env_id, "seed": setup.seed, "hyperparameters": hp,
+    write_record(setup)
+    return model
+
+
+def write_record(setup: RunSetup) -> None:
+    """A new run's record: config.yml and run_info.json (resolved hyperparameters, package versions)."""
+    record = {"algo": setup.algo, "env_id": setup.env_id, "seed": setup.seed, "hyperparameters": setup.hp,
               "config_file": setup.config_source,
               "packages": _package_versions(),
               "validation": {"seed": VALIDATION_SEED, "episodes": setup.eval_episodes}}
-    (run / "config.yml").write_text(yaml.safe_dump({setup.env_id: hp}, sort_keys=False))
-    (run / "run_info.json").write_text(json.dumps(record, indent=2))
-    return model
+    (setup.run / "config.yml").write_text(yaml.safe_dump({setup.env_id: setup.hp}, sort_keys=False))
+    (setup.run / "run_info.json").write_text(json.dumps(record, indent=2))
 
 
 def make_eval_callback(setup: RunSetup, eval_env, after_eval: Callable[[int, float], bool] | None):
@@ -411,10 +437,18 @@ def make_eval_callback(setup: RunSetup, eval_env, after_eval: Callable[[int, flo
                 return bool(after_eval(self.num_timesteps, float(self.parent.last_mean_reward)))
 
         hook = AfterEval()
+    class SaveBestNormalize(BaseCallback):
+        def _on_step(self) -> bool:
+            norm = self.model.get_vec_normalize_env()
+            if norm is not None:
+                _atomic_save(norm.save, setup.run / BEST_NORMALIZE)
+            return True
+
     eval_freq = int(setup.hp.get("eval_freq", 10000))
     eval_cb = EvalCallback(eval_env, n_eval_episodes=setup.eval_episodes, eval_freq=max(1, eval_freq // setup.n_envs),
                            best_model_save_path=str(setup.run), log_path=str(setup.run / "evaluations"),
-                           deterministic=True, callback_after_eval=hook, verbose=0)
+                           deterministic=True, callback_on_new_best=SaveBestNormalize(),
+                           callback_after_eval=hook, verbose=0)
     if setup.resume:
         _restore_validation_history(eval_cb, setup.run, setup.previous_best)
     return eval_cb
@@ -452,6 +486,8 @@ def save_results(setup: RunSetup, model, eval_cb, train_env, eval_env, interrupt
             sync_envs_normalization(train_env, eval_env)
         eval_cb.best_mean_reward, _ = evaluate_policy(model, eval_env, n_eval_episodes=setup.eval_episodes)
         _atomic_save(model.save, run / "best_model.zip")
+        if normalize:
+            _atomic_save(model.get_vec_normalize_env().save, run / BEST_NORMALIZE)
     if not interrupted:
         _atomic_save(model.save, run / "final_model.zip")
         if normalize:
@@ -496,6 +532,17 @@ def train(
     torch.set_num_threads(1)  # 2 cores: one for torch, one for the env's physics kernel
     setup = setup_run(algo, config_path=config_path, timesteps=timesteps, seed=seed, n_envs=n_envs, run_dir=run_dir,
                       resume=resume, force=force, hyperparameters=hyperparameters, env_id=env_id)
+    if algo == "dagger":
+        from .imitation import run_dagger
+
+        try:
+            summary = run_dagger(setup, log=print if progress_bar or verbose else None)
+        except BaseException:
+            if not setup.resume and not (setup.run / "best_model.zip").exists():
+                shutil.rmtree(setup.run, ignore_errors=True)  # nothing trained yet: leave no folder behind
+            raise
+        summary["run_dir"] = str(setup.run)
+        return summary
     # Every env, monitor file and TensorBoard writer opened here is closed in the ``finally`` below, on
     # every path (done, pruned, Ctrl-C, an exception): a leaked monitor.csv handle made a later test fail.
     opened: list[Any] = []

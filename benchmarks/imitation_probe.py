@@ -90,7 +90,8 @@ def fit(x: np.ndarray, y: np.ndarray, epochs: int = 30) -> tuple[Imitator, float
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--preview", type=int, default=25, help="road preview steps, observed and the MPC's horizon")
+    p.add_argument("--preview", type=int, default=25, help="road preview steps the network observes")
+    p.add_argument("--horizon", type=int, default=25, help="the expert MPC's horizon (it always sees that far)")
     p.add_argument("--full-state", action="store_true", help="observe the full state (y, z, U included)")
     p.add_argument("--rounds", type=int, default=3, help="DAgger rounds after the MPC-driven one")
     p.add_argument("--out", help="append the result as a Markdown table row to this file")
@@ -98,18 +99,18 @@ def main(argv: list[str] | None = None) -> int:
     cfg = merge_config(default_config(), {"observation": {"preview_steps": args.preview,
                                                           "full_state": args.full_state}})
     t0 = time.perf_counter()
-    x, y = collect(cfg, args.preview, None, 1000)
+    x, y = collect(cfg, args.horizon, None, 1000)
     learner, loss = fit(x, y)
     print(f"round 0: {len(x)} labels, loss {loss:.3f} V², {time.perf_counter() - t0:.0f} s", flush=True)
     returns = []
     for k in range(1, args.rounds + 1):
-        xn, yn = collect(cfg, args.preview, learner, 1000 + 100 * k)
+        xn, yn = collect(cfg, args.horizon, learner, 1000 + 100 * k)
         x, y = np.concatenate([x, xn]), np.concatenate([y, yn])
         learner, loss = fit(x, y)
         returns.append(float(episode_returns(learner, cfg, N_EPISODES, VALIDATION_SEED).mean()))
         print(f"round {k}: {len(x)} labels, loss {loss:.3f} V², validation return {returns[-1]:.1f}, "
               f"{time.perf_counter() - t0:.0f} s", flush=True)
-    mpc = float(episode_returns(PreviewMPC(horizon=args.preview), cfg, N_EPISODES, VALIDATION_SEED).mean())
+    mpc = float(episode_returns(PreviewMPC(horizon=args.horizon), cfg, N_EPISODES, VALIDATION_SEED).mean())
     hybrid = float(episode_returns(make_controller("hybrid"), default_config(), N_EPISODES, VALIDATION_SEED).mean())
     share = (returns[-1] - hybrid) / (mpc - hybrid)
     seen = f"sensors{' + full state' if args.full_state else ''} + {args.preview} preview steps"

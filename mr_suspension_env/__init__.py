@@ -25,14 +25,15 @@ __all__ = [
 
 
 def _register() -> None:
-    """Register MRQuarterCar-v0 and -v1 once (safe under re-import, e.g. in subprocess workers)."""
+    """Register the tasks of ``tasks.TASKS`` once (safe under re-import, e.g. in subprocess workers)."""
     from gymnasium.envs.registration import register, registry
 
-    for version, env, vector in (("v0", "MRQuarterCarEnv", "MRQuarterCarVectorEnv"),
-                                 ("v1", "MRQuarterCarV1Env", "MRQuarterCarV1VectorEnv")):
-        if f"MRQuarterCar-{version}" not in registry:
+    for env_id, env, vector in (("MRQuarterCar-v0", "MRQuarterCarEnv", "MRQuarterCarVectorEnv"),
+                                ("MRQuarterCar-v1", "MRQuarterCarV1Env", "MRQuarterCarV1VectorEnv"),
+                                ("MRQuarterCarPreview-v0", "MRQuarterCarPreviewEnv", "MRQuarterCarPreviewVectorEnv")):
+        if env_id not in registry:
             register(
-                id=f"MRQuarterCar-{version}",
+                id=env_id,
                 entry_point=f"mr_suspension_env.env:{env}",
                 vector_entry_point=f"mr_suspension_env.vector_env:{vector}",
                 # no TimeLimit: the env truncates itself after episode_duration × control_frequency steps, so

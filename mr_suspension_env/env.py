@@ -12,10 +12,11 @@ from gymnasium import spaces
 
 from . import contract, kernel
 from .batch import CarBatch, build_sampler, road_from_spec
-from .config import default_config, episode_steps, merge_config
+from .config import episode_steps, merge_config
 from .contract import INFO_CHANNELS
 from .fast_box import FastBox
 from .simulate import SimulationDiverged
+from .tasks import task_config
 
 _INFO_COLUMNS = tuple(zip(INFO_CHANNELS, (kernel.OUTPUT_INDEX[k] for k in INFO_CHANNELS), strict=True))
 _U = kernel.OUTPUT_INDEX["voltage_filtered"]
@@ -100,10 +101,10 @@ class MRQuarterCarEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}  # noqa: RUF012
-    MODEL = "v0"  # which car: config.default_config(MODEL)
+    ENV_ID = "MRQuarterCar-v0"  # the task: its car and defaults are tasks.TASKS[ENV_ID]
 
     def __init__(self, config: dict[str, Any] | None = None, render_mode: str | None = None) -> None:
-        self.config = merge_config(default_config(self.MODEL), config)
+        self.config = merge_config(task_config(self.ENV_ID), config)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
         self.render_mode = render_mode
@@ -112,7 +113,7 @@ class MRQuarterCarEnv(gym.Env):
 
     @classmethod
     def default_config(cls) -> dict[str, Any]:
-        return default_config(cls.MODEL)
+        return task_config(cls.ENV_ID)
 
     def _setup(self) -> None:
         self._batch = CarBatch(self.config, 1)
@@ -220,7 +221,26 @@ class MRQuarterCarV1Env(MRQuarterCarEnv):
     * v0: the paper's car.
     """
 
-    MODEL = "v1"
+    ENV_ID = "MRQuarterCar-v1"
+
+
+class MRQuarterCarPreviewEnv(MRQuarterCarEnv):
+    """``MRQuarterCarPreview-v0``: ``MRQuarterCar-v0`` whose observation adds the road ahead.
+
+    The same car, roads, action, reward and episodes as v0 (below); the observation appends the road
+    height x_r at the wheel's contact point at each of the next 25 control steps (`preview_steps: 25`,
+    `tasks.PREVIEW_STEPS`: 10–250 ms ahead, i.e. 0.1–2.5 m at 10 m/s and 0.3–7.5 m at 30 m/s), what a
+    look-ahead sensor (a camera or lidar scanning the road in front of the wheel) would give. It is a
+    task of its own so that results with and without preview are never mixed: a controller that reads
+    the road ahead can do what no causal law can (see "Headroom" in README). Returns are v0's returns,
+    on the same roads, so they compare directly with v0's classic laws.
+
+    ## Version History
+
+    * v0: v0's car with 25 preview steps.
+    """
+
+    ENV_ID = "MRQuarterCarPreview-v0"
 
 
 # The spaces' tables come from the contract, so the docstring cannot drift from the env.
@@ -228,6 +248,7 @@ MRQuarterCarEnv.__doc__ = MRQuarterCarEnv.__doc__.replace(
     "{contract_tables}", textwrap.indent(contract.markdown(), "    ").lstrip()
 )
 MRQuarterCarV1Env.__doc__ += "\n    ---\n" + MRQuarterCarEnv.__doc__
+MRQuarterCarPreviewEnv.__doc__ += "\n    ---\n" + MRQuarterCarEnv.__doc__
 
 
 def _single_action(action) -> float:

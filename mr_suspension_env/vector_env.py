@@ -23,17 +23,18 @@ from numba import njit
 
 from . import kernel
 from .batch import CarBatch, build_sampler, road_from_spec
-from .config import default_config, episode_steps, merge_config
+from .config import episode_steps, merge_config
 from .contract import INFO_CHANNELS
 from .fast_box import FastBox
 from .simulate import SimulationDiverged
+from .tasks import task_config
 
 
 class MRQuarterCarVectorEnv(VectorEnv):
     """``num_envs`` quarter cars with one configuration; see :class:`~mr_suspension_env.env.MRQuarterCarEnv`."""
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": ["rgb_array"], "render_fps": 50}  # noqa: RUF012
-    MODEL = "v0"  # which car: config.default_config(MODEL)
+    ENV_ID = "MRQuarterCar-v0"  # the task: its car and defaults are tasks.TASKS[ENV_ID]
 
     def __init__(
         self,
@@ -52,7 +53,7 @@ class MRQuarterCarVectorEnv(VectorEnv):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.num_envs = int(num_envs)
-        self.config = merge_config(default_config(self.MODEL), config)
+        self.config = merge_config(task_config(self.ENV_ID), config)
         # None: the config's episode length (episode_duration × control_frequency), as the single env
         self.max_episode_steps = episode_steps(self.config) if max_episode_steps is None else int(max_episode_steps)
         self.render_mode = render_mode
@@ -231,4 +232,10 @@ def _gather_info(record, cols, volts, steps, dt, terms, rows):
 class MRQuarterCarV1VectorEnv(MRQuarterCarVectorEnv):
     """``num_envs`` cars of ``MRQuarterCar-v1``; see :class:`~mr_suspension_env.env.MRQuarterCarV1Env`."""
 
-    MODEL = "v1"
+    ENV_ID = "MRQuarterCar-v1"
+
+
+class MRQuarterCarPreviewVectorEnv(MRQuarterCarVectorEnv):
+    """``num_envs`` cars of ``MRQuarterCarPreview-v0``; see :class:`~mr_suspension_env.env.MRQuarterCarPreviewEnv`."""
+
+    ENV_ID = "MRQuarterCarPreview-v0"

@@ -164,6 +164,5 @@ def test_training_on_v1_records_its_env_id(tmp_path):
     venv = _make_vec(2, {}, env_id="MRQuarterCar-v1")
     assert isinstance(venv.venv, MRQuarterCarV1VectorEnv)
     venv.close()
-    res = train_cli("--algo", "ppo", "--env-id", "MRQuarterCar-v1", "--seeds", "0", "1",
-                    "--run-dir", str(tmp_path / "s"))
+    res = train_cli("--algo", "ppo", "--env-id", "MRQuarterCar-v1", "--sweep", "--run-dir", str(tmp_path / "s"))
     assert res.returncode == 2 and "--env-id" in res.stderr

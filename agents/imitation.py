@@ -1,0 +1,203 @@
+"""DAgger: a network that imitates the preview MPC, trained as ``train.py --algo dagger``.
+
+Dataset Aggregation (Ross, Gordon & Bagnell 2011, "A reduction of imitation learning and structured
+prediction to no-regret online learning"): round 0 drives ``n_envs`` training-sampler episodes with the
+expert (``mpc.PreviewMPC``, which plans over the road ``expert.horizon`` steps ahead from the car's
+full state) and records (observation, expert command); every later round drives ``n_envs`` new
+episodes with the network fitted so far and labels each state it visits with the expert's command
+there (the β_i = 0 for i ≥ 1 variant of the paper), so the network learns to recover from its own
+mistakes, not only to follow the expert's path. After each round the network is fitted afresh by mean
+squared error to every label so far and validated on the validation roads of PPO/SAC runs
+(``training.VALIDATION_SEED``).
+
+The network is the mean of an SB3 PPO ``MlpPolicy`` (its action is clipped to the damper's range, as
+PPO's deterministic action is), with VecNormalize observation statistics of the data, so a DAgger run
+folder is a PPO run folder: ``evaluate.py``, ``make_controller`` and a later PPO fine-tune load it as
+one. The expert sees the road ahead whatever the task: on ``MRQuarterCarPreview-v0`` the network
+observes it too; on ``MRQuarterCar-v0`` it must act from the sensors alone.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+from mr_suspension_env.config import episode_steps, merge_config
+from mr_suspension_env.tasks import PREVIEW_STEPS, task_config
+
+from .training import (
+    BEST_NORMALIZE,
+    VALIDATION_SEED,
+    ConfigError,
+    RunSetup,
+    _atomic_save,
+    vector_env_class,
+    write_record,
+)
+
+# The keys of a DAgger config section (zoo style, as PPO's): the budget in env steps (n_timesteps, rounded
+# up to whole rounds of n_envs episodes), the network and its fit, the expert's settings.
+DAGGER_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "env_config", "eval_episodes", "policy_kwargs",
+               "expert", "epochs", "batch_size", "learning_rate", "eval_freq", "checkpoint_freq"}
+DEFAULT_EXPERT = {"horizon": PREVIEW_STEPS, "replan": 1, "maxiter": 20}
+DATASET = "dagger_dataset.npz"  # every (observation, expert command) of the run, float32
+
+
+def check_dagger(hp: Mapping[str, Any], source: str) -> None:
+    """Raise :class:`ConfigError` naming ``source`` and the key for a bad DAgger section."""
+    from .mpc import PreviewMPC
+    from .oracle import OracleError
+
+    for key in hp:
+        if key not in DAGGER_KEYS:
+            raise ConfigError(f"{source}: unknown key {key!r} for dagger; known: {', '.join(sorted(DAGGER_KEYS))}")
+    if hp.get("normalize", True) is not True:
+        raise ConfigError(f"{source}: normalize must be true for dagger (the network sees standardised observations)")
+    expert = hp.get("expert", {})
+    if not isinstance(expert, Mapping):
+        raise ConfigError(f"{source}: expert must be a mapping of the preview MPC's settings (horizon, replan, "
+                          f"maxiter), got {expert!r}")
+    try:
+        PreviewMPC(**{**DEFAULT_EXPERT, **expert})
+    except (OracleError, TypeError) as exc:
+        raise ConfigError(f"{source}: expert: {exc}") from None
+    rate = hp.get("learning_rate", 1e-3)
+    if isinstance(rate, str):
+        raise ConfigError(f"{source}: learning_rate must be a positive number for dagger (Adam's step), got {rate!r}")
+    kwargs = hp.get("policy_kwargs", {})
+    if not isinstance(kwargs, Mapping) or set(kwargs) - {"net_arch", "log_std_init", "ortho_init"}:
+        raise ConfigError(f"{source}: policy_kwargs may hold net_arch, log_std_init and ortho_init, got {kwargs!r}")
+
+
+class _Learner:
+    """The fitted policy behind ``predict`` (raw observations in, volts out), as ``policies.TrainedPolicy``."""
+
+    def __init__(self, model, normalizer) -> None:
+        self.model, self.normalizer = model, normalizer
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        return self.model.predict(self.normalizer.normalize_obs(observation), deterministic=True)
+
+
+def _collect(setup: RunSetup, cfg: Mapping[str, Any], learner: _Learner | None, seed: int) -> tuple[np.ndarray, ...]:
+    """(observations, expert commands) along ``n_envs`` episodes driven by the expert (learner None) or
+    by the learner, one episode per car."""
+    from .mpc import PreviewMPC
+
+    venv = vector_env_class(setup.env_id)(setup.n_envs, config=dict(cfg))
+    try:
+        obs, _ = venv.reset(seed=seed)
+        expert = PreviewMPC(**{**DEFAULT_EXPERT, **setup.hp.get("expert", {})})
+        expert.begin_episodes(venv)
+        xs, ys = [], []
+        for _ in range(venv.max_episode_steps):
+            label, _ = expert.predict(obs)
+            xs.append(obs.astype(np.float32))
+            ys.append(label.astype(np.float32))
+            action = label if learner is None else learner.predict(obs)[0]
+            obs, *_ = venv.step(np.reshape(action, venv.action_space.shape))
+    finally:
+        venv.close()
+    return np.concatenate(xs), np.concatenate(ys)
+
+
+def _fit(setup: RunSetup, cfg: Mapping[str, Any], x: np.ndarray, y: np.ndarray, k: int) -> tuple[_Learner, float]:
+    """A fresh PPO policy (seeded by the run's seed and the round) fitted by mean squared error of its
+    deterministic action to the labels; returns it with the last epoch's mean loss (V²)."""
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from mr_suspension_env.sb3_vec_env import SB3VecEnv
+
+    hp = setup.hp
+    env = VecNormalize(SB3VecEnv(vector_env_class(setup.env_id)(1, config=dict(cfg))), training=False,
+                       norm_reward=False)
+    env.obs_rms.mean, env.obs_rms.var = x.mean(0, dtype=np.float64), x.var(0, dtype=np.float64)
+    env.obs_rms.count = len(x)
+    model = PPO(hp.get("policy", "MlpPolicy"), env, seed=setup.seed * 1000 + k, device="cpu",
+                policy_kwargs=dict(hp.get("policy_kwargs", {})))
+    policy = model.policy
+    xt = torch.as_tensor(env.normalize_obs(x), dtype=torch.float32)
+    yt = torch.as_tensor(y[:, None], dtype=torch.float32)
+    opt = torch.optim.Adam(policy.parameters(), float(hp.get("learning_rate", 1e-3)))
+    batch = int(hp.get("batch_size", 512))
+    gen = torch.Generator().manual_seed(setup.seed * 1000 + k)
+    loss_sum = 0.0
+    policy.set_training_mode(True)
+    for _ in range(int(hp.get("epochs", 30))):
+        perm = torch.randperm(len(xt), generator=gen)
+        loss_sum = 0.0
+        for i in range(0, len(xt), batch):
+            b = perm[i: i + batch]
+            loss = torch.mean((policy._predict(xt[b], deterministic=True) - yt[b]) ** 2)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            loss_sum += float(loss.detach()) * len(b)
+    policy.set_training_mode(False)
+    env.close()
+    return _Learner(model, env), loss_sum / len(xt)
+
+
+def round_seed(seed: int, k: int) -> int:
+    """Road seed of round ``k`` of a run with ``seed``: far from the validation roads' (424242 + i) and
+    the tuning's (7 + i), distinct per (seed, round)."""
+    return 10_000_000 + 100_000 * seed + 1000 * k
+
+
+def run_dagger(setup: RunSetup, log: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """Train a DAgger run set up by ``training.setup_run`` (a new run: DAgger rounds are not resumed);
+    writes best_model.zip with best_vecnormalize.pkl (the best validated round), final_model.zip
+    with vecnormalize.pkl (the last), evaluations/evaluations.npz (SB3's layout: validation returns per round
+    against the env steps collected), the dataset and run_info.json; returns the run summary."""
+    import torch
+
+    from .rollout import episode_returns
+
+    if setup.resume:
+        raise ConfigError(f"--resume {setup.run}: DAgger runs are not resumable (train it again; a round is minutes)")
+    torch.set_num_threads(1)
+    setup.hp["normalize"] = True  # recorded, so the loaders apply the statistics the network was fitted on
+    hp, run = setup.hp, setup.run
+    cfg = merge_config(task_config(setup.env_id), hp.get("env_config", {}))
+    steps = episode_steps(cfg)
+    rounds = max(1, math.ceil(int(hp["n_timesteps"]) / (setup.n_envs * steps)))
+    write_record(setup)
+    start = time.perf_counter()
+    x = np.empty((0, 0), np.float32)
+    y = np.empty(0, np.float32)
+    learner = None
+    best, history, curve = -math.inf, [], []
+    for k in range(rounds):
+        xn, yn = _collect(setup, cfg, learner, round_seed(setup.seed, k))
+        x = xn if k == 0 else np.concatenate([x, xn])
+        y = yn if k == 0 else np.concatenate([y, yn])
+        learner, loss = _fit(setup, cfg, x, y, k)
+        returns = episode_returns(learner, cfg, setup.eval_episodes, VALIDATION_SEED)
+        value = float(np.mean(returns))
+        curve.append(returns)
+        history.append({"round": k, "labels": len(x), "loss": loss, "validation_return": value,
+                        "seconds": time.perf_counter() - start})
+        if log is not None:
+            log(f"dagger round {k}: {len(x)} labels, loss {loss:.4f} V², validation return {value:.1f}")
+        if value > best:
+            best = value
+            _atomic_save(learner.model.save, run / "best_model.zip")
+            _atomic_save(learner.normalizer.save, run / BEST_NORMALIZE)
+    _atomic_save(learner.model.save, run / "final_model.zip")
+    _atomic_save(learner.normalizer.save, run / "vecnormalize.pkl")
+    (run / "evaluations").mkdir(exist_ok=True)
+    np.savez(run / "evaluations" / "evaluations.npz", timesteps=np.array([h["labels"] for h in history]),
+             results=np.array(curve), ep_lengths=np.full((rounds, setup.eval_episodes), steps))
+    np.savez_compressed(run / DATASET, observations=x, commands=y)
+    summary = json.loads((run / "run_info.json").read_text())
+    summary.update({"num_timesteps": len(x), "rounds": history, "wall_seconds": time.perf_counter() - start,
+                    "interrupted": False, "stopped_early": False, "best_validation_return": best})
+    (run / "run_info.json").write_text(json.dumps(summary, indent=2))
+    return summary

@@ -1,0 +1,188 @@
+"""DAgger (train.py --algo dagger), the preview task MRQuarterCarPreview-v0, and run folders whose best
+model reproduces its recorded validation return."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[2]
+PREVIEW = "MRQuarterCarPreview-v0"
+TINY = {"n_timesteps": 400, "n_envs": 4, "eval_episodes": 2, "expert": {"horizon": 5, "maxiter": 3}, "epochs": 60,
+        "batch_size": 50,
+        "policy_kwargs": {"net_arch": [16, 16]}, "env_config": {"episode_duration": 0.5}}
+
+
+def train_cli(*args):
+    return subprocess.run([sys.executable, str(ROOT / "train.py"), "--no-progress", *args], capture_output=True,
+                          text=True, timeout=600, cwd=ROOT)
+
+
+def _config(tmp_path, env_id=PREVIEW, **extra):
+    path = tmp_path / "dagger.yml"
+    path.write_text(yaml.safe_dump({env_id: {**TINY, **extra}}))
+    return path
+
+
+def _validation_return(run):
+    """The run's best model loaded as evaluate.py loads it, on its validation roads."""
+    from agents.policies import resolve_policies
+    from agents.rollout import episode_returns
+    from agents.training import VALIDATION_SEED
+    from mr_suspension_env.config import merge_config
+    from mr_suspension_env.tasks import task_config
+
+    info = json.loads((run / "run_info.json").read_text())
+    (_, policy, cfg), = resolve_policies([str(run)])
+    cfg = merge_config(task_config("MRQuarterCar-v0"), {**info["hyperparameters"].get("env_config", {}), **cfg})
+    return float(episode_returns(policy, cfg, info["validation"]["episodes"], VALIDATION_SEED).mean()), info
+
+
+@pytest.fixture(scope="module")
+def dagger_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("dagger")
+    res = train_cli("--algo", "dagger", "--env-id", PREVIEW, "--config", str(_config(tmp)), "--run-dir", str(tmp / "r"))
+    assert res.returncode == 0, res.stderr
+    return tmp / "r"
+
+
+def test_a_dagger_run_is_a_ppo_run_folder_that_reproduces_its_validation_return(dagger_run):
+    from stable_baselines3 import PPO
+
+    for name in ("best_model.zip", "best_vecnormalize.pkl", "final_model.zip", "vecnormalize.pkl", "config.yml",
+                 "dagger_dataset.npz", "evaluations/evaluations.npz"):
+        assert (dagger_run / name).exists(), name
+    value, info = _validation_return(dagger_run)
+    assert info["algo"] == "dagger" and info["env_id"] == PREVIEW and info["hyperparameters"]["normalize"] is True
+    assert [r["round"] for r in info["rounds"]] == [0, 1]  # 400 steps = 2 rounds of 4 episodes of 50 steps
+    assert info["best_validation_return"] == max(r["validation_return"] for r in info["rounds"])
+    assert value == pytest.approx(info["best_validation_return"], rel=1e-9)
+    model = PPO.load(dagger_run / "best_model.zip", device="cpu")
+    assert model.observation_space.shape == (6 + 25,)  # the sensors and 25 road heights ahead
+    curve = np.load(dagger_run / "evaluations" / "evaluations.npz")
+    assert curve["timesteps"].tolist() == [200, 400] and curve["results"].shape == (2, 2)
+
+
+def test_the_network_is_fitted_to_the_expert_labels(dagger_run):
+    """The last round's policy is fitted to every label (its error on them well below the best constant
+    command's), and the round-0 labels are the expert's commands along its own episodes."""
+    from agents.mpc import PreviewMPC
+    from agents.policies import TrainedPolicy
+    from agents.rollout import run_episodes
+    from mr_suspension_env.config import merge_config
+    from mr_suspension_env.tasks import task_config
+
+    data = np.load(dagger_run / "dagger_dataset.npz")
+    x, y = data["observations"], data["commands"]
+    (dagger_run / "best_model.zip").rename(dagger_run / "kept.zip")  # TrainedPolicy then loads the final round's
+    try:
+        policy = TrainedPolicy(dagger_run, x.shape[1])
+    finally:
+        (dagger_run / "kept.zip").rename(dagger_run / "best_model.zip")
+    fitted = np.mean((policy.predict(x)[0][:, 0] - y) ** 2)
+    assert fitted < 0.5 * np.var(y)
+    # round 0: the expert drove episode i of round_seed(0, 0) + i
+    from agents.imitation import round_seed
+
+    cfg = merge_config(task_config(PREVIEW), {"episode_duration": 0.5})
+    recorded = []
+
+    class Recorder(PreviewMPC):
+        def predict(self, observation, state=None, episode_start=None, deterministic=True):
+            out = super().predict(observation)
+            recorded.append(out[0].copy())
+            return out
+
+    run_episodes(Recorder(horizon=5, maxiter=3), cfg, 4, round_seed(0, 0))
+    np.testing.assert_allclose(np.concatenate(recorded), y[:200], atol=1e-6)
+
+
+def test_dagger_seed_sets_on_the_preview_task_are_evaluated_with_its_observation(tmp_path):
+    from agents.policies import SeedSet, resolve_policies
+
+    res = train_cli("--algo", "dagger", "--env-id", PREVIEW, "--config", str(_config(tmp_path, n_timesteps=200)),
+                    "--seeds", "1", "2", "--run-dir", str(tmp_path / "set"))
+    assert res.returncode == 0, res.stderr
+    manifest = json.loads((tmp_path / "set" / "seeds.json").read_text())
+    assert manifest["env_id"] == PREVIEW and manifest["seeds"] == [1, 2]
+    (_, policy, cfg), = resolve_policies([str(tmp_path / "set")])
+    assert isinstance(policy, SeedSet) and cfg["observation"]["preview_steps"] == 25
+
+
+@pytest.mark.parametrize(("extra", "message"), [
+    ({"gamma": 0.9}, "unknown key 'gamma' for dagger"),
+    ({"expert": {"horizon": 0}}, "expert: mpc horizon must be a positive integer, got 0"),
+    ({"expert": {"depth": 3}}, "expert:"),
+    ({"learning_rate": "lin_1e-3"}, "learning_rate must be a positive number for dagger"),
+    ({"epochs": 0}, "epochs must be a positive integer"),
+    ({"normalize": False}, "normalize must be true for dagger"),
+    ({"env_config": {"observation": {"preview_steps": -1}}}, "env_config: config 'observation.preview_steps' must be a non-negative integer"),
+])
+def test_bad_dagger_configs_are_refused_naming_the_key(tmp_path, extra, message):
+    res = train_cli("--algo", "dagger", "--env-id", PREVIEW, "--config", str(_config(tmp_path, **extra)),
+                    "--run-dir", str(tmp_path / "r"))
+    assert res.returncode == 2 and message in res.stderr, res.stderr
+    assert "Traceback" not in res.stderr and not (tmp_path / "r").exists()
+
+
+def test_a_dagger_run_is_not_resumed_and_not_swept(tmp_path, dagger_run):
+    res = train_cli("--algo", "dagger", "--sweep", "--run-dir", str(tmp_path / "s"))
+    assert res.returncode == 2 and "dagger has no search space" in res.stderr
+    res = train_cli("--algo", "dagger", "--resume", str(dagger_run))
+    assert res.returncode == 2 and "--resume" in res.stderr and "Traceback" not in res.stderr
+    assert (dagger_run / "best_model.zip").exists()
+
+
+def test_the_preview_task_is_v0_with_the_road_ahead_observed():
+    """Same dynamics, rewards and info as MRQuarterCar-v0 on the same seed and commands; the observation
+    adds 25 road heights, the first of which is the road the wheel meets at the next control step."""
+    from gymnasium.utils.env_checker import check_env
+
+    import mr_suspension_env  # noqa: F401  (registers the tasks)
+
+    preview, plain = gym.make(PREVIEW).unwrapped, gym.make("MRQuarterCar-v0").unwrapped
+    check_env(preview, skip_render_check=True)
+    assert preview.observation_space.shape == (31,) and plain.observation_space.shape == (6,)
+    assert preview.observation_names[6:] == tuple(f"road_preview_{k}" for k in range(1, 26))
+    o1, _ = preview.reset(seed=5)
+    o2, _ = plain.reset(seed=5)
+    np.testing.assert_array_equal(o1[:6], o2)
+    # the road under the wheel (the full state's x_road) one step later is what the preview showed first
+    seeing = gym.make(PREVIEW, config={"observation": {"full_state": True}}).unwrapped
+    road = seeing.observation_names.index("x_road")
+    o3, _ = seeing.reset(seed=5)
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        a = rng.uniform(0, 2, 1).astype(np.float32)
+        ahead = o3[-25]
+        o1, r1, *_ , i1 = preview.step(a)
+        o2, r2, *_ , i2 = plain.step(a)
+        o3, *_ = seeing.step(a)
+        np.testing.assert_array_equal(o1[:6], o2)
+        assert r1 == r2 and i1["dtl"] == i2["dtl"]
+        assert o3[road] == pytest.approx(ahead, abs=1e-7)
+    v = gym.make_vec(PREVIEW, num_envs=3, vectorization_mode="vector_entry_point")
+    assert v.observation_space.shape == (3, 31)
+    v.close()
+
+
+def test_a_ppo_best_model_reproduces_its_recorded_validation_return(tmp_path):
+    """best_model.zip is loaded with the VecNormalize statistics it was validated with
+    (best_vecnormalize.pkl), not the final ones, which move on after the best validation."""
+    from agents.training import load_hyperparameters
+
+    hp = {**load_hyperparameters("ppo"), "n_timesteps": 3072, "n_envs": 4, "n_steps": 128, "batch_size": 256,
+          "eval_freq": 1024, "eval_episodes": 3, "policy_kwargs": {"net_arch": [16, 16]},
+          "env_config": {"episode_duration": 1.0}}
+    path = tmp_path / "ppo.yml"
+    path.write_text(yaml.safe_dump({"MRQuarterCar-v0": hp}))
+    res = train_cli("--algo", "ppo", "--config", str(path), "--run-dir", str(tmp_path / "r"))
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "r" / "best_vecnormalize.pkl").exists()
+    value, info = _validation_return(tmp_path / "r")
+    assert value == pytest.approx(info["best_validation_return"], rel=1e-6)  # SB3 keeps the returns as float32
