@@ -90,6 +90,55 @@ def seed_set_lines(rows: list[dict[str, Any]], scenarios: list[str]) -> list[str
     return lines
 
 
+def _is_learned(label: str) -> bool:
+    return ":" in label  # trained runs and seed sets are labelled <algo>:<folder>
+
+
+def _is_law(label: str) -> bool:
+    return not _is_learned(label) and label != ORACLE and not label.startswith("mpc")
+
+
+def headline_lines(rows: list[dict[str, Any]], policies: list[str], scenarios: list[str]) -> list[str]:
+    """The best learned policy against the best classic law (both by mean return over the ISO scenarios),
+    per scenario; for a seed set the interval is across its training seeds, and the ISO mean's change
+    against the law is given with that interval (a tie is excluded when it does not reach 0)."""
+    iso = [sc for sc in scenarios if sc.startswith(ISO_PREFIX)]
+    learned = [p for p in policies if _is_learned(p)]
+    laws = [p for p in policies if _is_law(p)]
+    if not (iso and learned and laws):
+        return []
+    s = summarise(rows)
+
+    def iso_mean(p: str) -> float:
+        return float(np.mean([s[(p, sc)]["return"][0] for sc in iso]))
+
+    best_learned, best_law = max(learned, key=iso_mean), max(laws, key=iso_mean)
+    law_mean = iso_mean(best_law)
+    lines = ["## Headline: the best learned policy against the best classic law", "",
+             f"`{best_learned}` (the best learned policy by mean ISO return) against `{best_law}` (the best classic "
+             "law of this benchmark). Mean return ± 95 % interval: for a seed set across its training seeds, "
+             "otherwise over the evaluation seeds.", "",
+             f"| scenario | {best_law} | {best_learned} | change |", "|---|---|---|---|"]
+    for sc in scenarios:
+        (lm, lc), (m, c) = s[(best_law, sc)]["return"], s[(best_learned, sc)]["return"]
+        lines.append(f"| {sc} | {lm:.4g} ± {lc:.2g} | {m:.4g} ± {c:.2g} | {100 * (m - lm) / abs(lm):+.1f} % |")
+    mine = [r for r in rows if r["policy"] == best_learned and r["scenario"] in iso]
+    if mine and mine[0].get("train_seed") is not None:
+        per_seed = np.array([np.mean([r["return"] for r in mine if r["train_seed"] == t])
+                             for t in sorted({r["train_seed"] for r in mine})])
+    else:
+        per_seed = np.array([iso_mean(best_learned)])
+    change = 100 * (per_seed - law_mean) / abs(law_mean)
+    half = _ci95(change)
+    lines.append(f"| **ISO mean** | {law_mean:.4g} | {per_seed.mean():.4g} ± {_ci95(per_seed):.2g} | "
+                 f"**{change.mean():+.1f} ± {half:.1f} %** |")
+    verdict = ("better than the law, the interval excluding a tie" if change.mean() - half > 0 else
+               "worse than the law, the interval excluding a tie" if change.mean() + half < 0 else
+               "level with the law within the interval")
+    seeds = f"{len(per_seed)} training seeds" if len(per_seed) > 1 else "one training run (no interval)"
+    return [*lines, "", f"Over the ISO scenarios, {seeds}: {verdict}.", ""]
+
+
 def write_report(rows: list[dict[str, Any]], policies: list[str], scenarios: list[str], path: Path,
                  command: str, env_id: str = "MRQuarterCar-v0", costs: dict[str, float] | None = None) -> None:
     """The report; ``costs``: planning time per car and control step (ms) of the planners (the MPC)."""
@@ -104,6 +153,7 @@ def write_report(rows: list[dict[str, Any]], policies: list[str], scenarios: lis
              + (" Gap closed: (R − R_passive)/(R_oracle − R_passive) per episode, the share of what the damper "
                 "can do on that road (the oracle: the best open-loop commands knowing the whole road, a bound "
                 "that is not causal, shown but not ranked in bold)." if GAP_METRIC in metrics else ""), ""]
+    lines += headline_lines(rows, policies, scenarios)
     for sc in scenarios:
         lines += [f"## {sc}", "", "| policy | " + " | ".join(label for _, label, _ in metrics) + " |",
                   "|---|" + "---|" * len(metrics)]

@@ -121,7 +121,8 @@ def test_dagger_seed_sets_on_the_preview_task_are_evaluated_with_its_observation
     ({"learning_rate": "lin_1e-3"}, "learning_rate must be a positive number for dagger"),
     ({"epochs": 0}, "epochs must be a positive integer"),
     ({"normalize": False}, "normalize must be true for dagger"),
-    ({"env_config": {"observation": {"preview_steps": -1}}}, "env_config: config 'observation.preview_steps' must be a non-negative integer"),
+    ({"env_config": {"observation": {"preview_steps": -1}}},
+     "env_config: config 'observation.preview_steps' must be a non-negative integer"),
 ])
 def test_bad_dagger_configs_are_refused_naming_the_key(tmp_path, extra, message):
     res = train_cli("--algo", "dagger", "--env-id", PREVIEW, "--config", str(_config(tmp_path, **extra)),
