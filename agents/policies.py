@@ -95,6 +95,20 @@ def _run_observation(folder: Path) -> dict[str, Any]:
     return {**task, **obs} if isinstance(obs, dict) else dict(task)
 
 
+def load_trained(folder: str | Path) -> TrainedPolicy:
+    """A run folder (e.g. ``models/<name>``) as a controller: its model with its normalisation, and as
+    ``observation_config`` the observation it was trained on (what the env must give it)."""
+    folder = Path(folder)
+    obs = _run_observation(folder)
+    try:
+        dim = MRQuarterCarVectorEnv(1, config={"observation": obs}).single_observation_space.shape[0]
+    except ValueError as exc:
+        raise EvaluationError(f"{folder}: its env_config.observation does not fit the env: {exc}") from None
+    policy = TrainedPolicy(folder, dim)
+    policy.observation_config = obs
+    return policy
+
+
 def _seed_set(folder: Path, obs_dim: int) -> tuple[str, SeedSet] | None:
     """(label, set) when ``folder`` holds a seed set, else None."""
     from .multi_seed import member_dir, read_manifest

@@ -55,7 +55,7 @@ def _algo_class(algo: str):
 
     if algo not in ALGOS:
         raise ConfigError(f"unknown algorithm {algo!r}; choose one of {', '.join(ALGOS)}")
-    return {"ppo": PPO, "sac": SAC, "dagger": PPO}[algo]  # DAgger fits a PPO policy (so PPO can fine-tune it)
+    return {"ppo": PPO, "sac": SAC, "dagger": PPO}[algo]  # DAgger fits a PPO policy: PPO's loaders load it
 
 
 def default_config_path(algo: str) -> Path:
@@ -89,15 +89,13 @@ def load_hyperparameters(algo: str, path: str | Path | None = None, env_id: str 
 def check_hyperparameters(algo: str, hp: Mapping[str, Any], source: str, env_id: str = ENV_ID) -> None:
     """Raise :class:`ConfigError` naming ``source`` and the key for anything ``train`` would reject."""
     if algo == "dagger":
-        from .imitation import check_dagger
+        from .imitation import DAGGER_KEYS, check_dagger
 
         check_dagger(hp, source)
-    allowed = set(inspect.signature(_algo_class(algo).__init__).parameters) - {
-        "self", "env", "verbose", "seed", "device", "tensorboard_log", "_init_setup_model"}
-    if algo == "dagger":
-        from .imitation import DAGGER_KEYS
-
         allowed = set(DAGGER_KEYS)
+    else:
+        allowed = set(inspect.signature(_algo_class(algo).__init__).parameters) - {
+            "self", "env", "verbose", "seed", "device", "tensorboard_log", "_init_setup_model"}
     for key in hp:
         if key not in allowed | PROJECT_KEYS:
             raise ConfigError(
@@ -437,6 +435,7 @@ def make_eval_callback(setup: RunSetup, eval_env, after_eval: Callable[[int, flo
                 return bool(after_eval(self.num_timesteps, float(self.parent.last_mean_reward)))
 
         hook = AfterEval()
+
     class SaveBestNormalize(BaseCallback):
         def _on_step(self) -> bool:
             norm = self.model.get_vec_normalize_env()

@@ -19,3 +19,5 @@ default:
 MRQuarterCarPreview-v0: {}
 # The network sees the sensors only: it must infer from them what the expert reads off the road ahead.
 MRQuarterCar-v0: {}
+# MRQuarterCar-v1's car (tire lift-off, stops, pre-roll start) with the road ahead.
+MRQuarterCarPreview-v1: {}

@@ -30,7 +30,9 @@ def _register() -> None:
 
     for env_id, env, vector in (("MRQuarterCar-v0", "MRQuarterCarEnv", "MRQuarterCarVectorEnv"),
                                 ("MRQuarterCar-v1", "MRQuarterCarV1Env", "MRQuarterCarV1VectorEnv"),
-                                ("MRQuarterCarPreview-v0", "MRQuarterCarPreviewEnv", "MRQuarterCarPreviewVectorEnv")):
+                                ("MRQuarterCarPreview-v0", "MRQuarterCarPreviewEnv", "MRQuarterCarPreviewVectorEnv"),
+                                ("MRQuarterCarPreview-v1", "MRQuarterCarPreviewV1Env",
+                                 "MRQuarterCarPreviewV1VectorEnv")):
         if env_id not in registry:
             register(
                 id=env_id,

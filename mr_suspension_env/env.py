@@ -243,12 +243,20 @@ class MRQuarterCarPreviewEnv(MRQuarterCarEnv):
     ENV_ID = "MRQuarterCarPreview-v0"
 
 
+class MRQuarterCarPreviewV1Env(MRQuarterCarV1Env):
+    """``MRQuarterCarPreview-v1``: ``MRQuarterCar-v1`` whose observation adds the road ahead, as
+    ``MRQuarterCarPreview-v0`` adds it to v0 (25 control steps of road height at the wheel)."""
+
+    ENV_ID = "MRQuarterCarPreview-v1"
+
+
 # The spaces' tables come from the contract, so the docstring cannot drift from the env.
 MRQuarterCarEnv.__doc__ = MRQuarterCarEnv.__doc__.replace(
     "{contract_tables}", textwrap.indent(contract.markdown(), "    ").lstrip()
 )
 MRQuarterCarV1Env.__doc__ += "\n    ---\n" + MRQuarterCarEnv.__doc__
 MRQuarterCarPreviewEnv.__doc__ += "\n    ---\n" + MRQuarterCarEnv.__doc__
+MRQuarterCarPreviewV1Env.__doc__ += "\n    ---\n" + MRQuarterCarV1Env.__doc__
 
 
 def _single_action(action) -> float:

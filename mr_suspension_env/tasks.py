@@ -16,6 +16,7 @@ TASKS: dict[str, tuple[str, dict[str, Any]]] = {
     "MRQuarterCar-v0": ("v0", {}),
     "MRQuarterCar-v1": ("v1", {}),
     "MRQuarterCarPreview-v0": ("v0", {"observation": {"preview_steps": PREVIEW_STEPS}}),
+    "MRQuarterCarPreview-v1": ("v1", {"observation": {"preview_steps": PREVIEW_STEPS}}),
 }
 
 

@@ -239,3 +239,9 @@ class MRQuarterCarPreviewVectorEnv(MRQuarterCarVectorEnv):
     """``num_envs`` cars of ``MRQuarterCarPreview-v0``; see :class:`~mr_suspension_env.env.MRQuarterCarPreviewEnv`."""
 
     ENV_ID = "MRQuarterCarPreview-v0"
+
+
+class MRQuarterCarPreviewV1VectorEnv(MRQuarterCarV1VectorEnv):
+    """``num_envs`` cars of ``MRQuarterCarPreview-v1``; see :class:`~mr_suspension_env.env.MRQuarterCarPreviewV1Env`."""
+
+    ENV_ID = "MRQuarterCarPreview-v1"

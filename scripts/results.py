@@ -165,6 +165,44 @@ def _damper_comparison(out: Path) -> str:
     return "Mean return over the 9 ISO scenarios (higher is better).\n\n" + "\n".join(lines) + "\n"
 
 
+def _headline(report: str) -> str:
+    """The headline section of an evaluate.py report (table and verdict), without its title."""
+    section = report.split("## Headline: the best learned policy against the best classic law", 1)[1]
+    return section.split("\n## ", 1)[0].strip() + "\n"
+
+
+def _learned(out: Path, runs: Path) -> None:
+    """The learned-controller study of scripts/learned.sh: training across seeds with its learning
+    curves, and the headline of each benchmark."""
+    from agents.learning_curves import curve_table, plot_learning_curves, reference_returns
+
+    docs = ROOT / "docs" / "results"
+    sets = {"PPO (sensors)": runs / "ppo_seeds", "DAgger on the preview MPC (sensors + preview)":
+            runs / "dagger_preview_seeds"}
+    refs = reference_returns(sets["PPO (sensors)"])
+    plot_learning_curves(sets, docs / "learning_curves.png", refs)
+    note = ("`train.py --algo ppo --seeds 0 1 2 3 4` and `train.py --algo dagger --env-id MRQuarterCarPreview-v0 "
+            "--seeds 0 1 2 3 4` (scripts/learned.sh); validation returns on the 16 validation roads")
+    v1 = {"DAgger on the preview MPC, v1": runs / "dagger_preview_v1_seeds"}
+    (docs / "learned_training.md").write_text(_stamp(note + "; v1: `--env-id MRQuarterCarPreview-v1`")
+                                              + "MRQuarterCar-v0's car:\n\n" + curve_table(sets, refs)
+                                              + "\nMRQuarterCar-v1's car:\n\n"
+                                              + curve_table(v1, reference_returns(v1[next(iter(v1))])))
+    parts = [("The evaluation suite, MRQuarterCar-v0's car", "learned", "report_learned.md"),
+             ("Roads the suite never shows (`configs/eval_unseen.yml`), v0's car", "learned_unseen", None),
+             ("The evaluation suite, MRQuarterCar-v1's car", "learned_v1", "report_learned_v1.md")]
+    text = ""
+    for title, folder, copy in parts:
+        report = (out / folder / "report.md").read_text()
+        where = f" (full report: docs/benchmark/{copy})" if copy else ""
+        text += f"**{title}**{where}\n\n" + _headline(report) + "\n"
+        if copy:
+            (ROOT / "docs" / "benchmark" / copy).write_text(report)
+    note = ("`evaluate.py ... --out out/learned`, `evaluate.py --suite configs/eval_unseen.yml ... --out "
+            "out/learned_unseen` and `evaluate.py --model v1 ... --out out/learned_v1` (scripts/learned.sh)")
+    (docs / "learned.md").write_text(_stamp(note) + text.rstrip("\n") + "\n")
+
+
 def collect(out: Path, runs: Path) -> None:
     docs = ROOT / "docs"
     (docs / "results").mkdir(parents=True, exist_ok=True)
@@ -196,6 +234,7 @@ def collect(out: Path, runs: Path) -> None:
         model = "-v1" if name.endswith("v1") else ""
         note = f"`evaluate.py{' --model v1' if model else ''} ... mpc oracle --out out/{folder}`"
         (docs / "results" / f"{name}.md").write_text(_stamp(note) + _headroom(out / folder / "metrics.json"))
+    _learned(out, runs)
 
 
 def spliced(readme: str) -> str:

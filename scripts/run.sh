@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # The main job: set up, reproduce the paper's section 4, train PPO and SAC with the default configs (and
 # PPO on MRQuarterCar-v1), and benchmark them against every baseline, the preview MPC and the oracle on
-# v0 and on v1. Outputs: out/paper/,
-# runs/, out/benchmark/report.md, out/benchmark_v1/report.md, and the README tables made from them
-# (docs/results/, spliced into README.md by scripts/results.py).
-#   bash scripts/run.sh           full budgets (about 50 minutes on a clean 2-core machine, set-up included;
-#                                 the oracle rows take about 30 of them the first time, then come from the cache)
+# v0 and on v1; then the learned-controller study (scripts/learned.sh: PPO and DAgger over five seeds,
+# shipped to models/). Outputs: out/paper/, runs/, out/benchmark/report.md, out/benchmark_v1/report.md,
+# out/learned/report.md, models/, and the README tables made from them (docs/results/, spliced into
+# README.md by scripts/results.py).
+#   bash scripts/run.sh           full budgets (about 105 minutes on a clean 2-core machine, set-up included;
+#                                 the oracle rows take about 30 of them the first time, then come from the
+#                                 cache; the learned-controller study about 55)
 #   bash scripts/run.sh --quick   small training budgets (the benchmark rows as above), for a look
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -33,6 +35,9 @@ $PY evaluate.py --model v1 --policies "${BASELINES[@]}" runs/ppo_seed0 runs/sac_
 # the same classic laws on the fitted real damper (commands in A over its 0–1 A range)
 $PY evaluate.py --policies passive mr-0V mr-max hybrid --env-config '{mr_damper: measured}' --out out/benchmark_measured \
   --force --no-progress
+# the learned-controller study: PPO and DAgger (preview) over five seeds, on the suite and on unseen roads, and
+# the shipped models/ (scripts/learned.sh)
+bash scripts/learned.sh "${1:-}"
 # README's measured tables come from these outputs: docs/results/, docs/benchmark/ and README.md are rewritten
 $PY scripts/results.py collect
 echo "report: out/benchmark/report.md (README tables updated from it: git diff README.md docs/)"

@@ -139,14 +139,16 @@ def test_a_dagger_run_is_not_resumed_and_not_swept(tmp_path, dagger_run):
     assert (dagger_run / "best_model.zip").exists()
 
 
-def test_the_preview_task_is_v0_with_the_road_ahead_observed():
-    """Same dynamics, rewards and info as MRQuarterCar-v0 on the same seed and commands; the observation
-    adds 25 road heights, the first of which is the road the wheel meets at the next control step."""
+@pytest.mark.parametrize(("task", "base"), [(PREVIEW, "MRQuarterCar-v0"),
+                                            ("MRQuarterCarPreview-v1", "MRQuarterCar-v1")])
+def test_the_preview_task_is_its_car_with_the_road_ahead_observed(task, base):
+    """Same dynamics, rewards and info as the task without preview on the same seed and commands; the
+    observation adds 25 road heights, the first of which is the road the wheel meets at the next step."""
     from gymnasium.utils.env_checker import check_env
 
     import mr_suspension_env  # noqa: F401  (registers the tasks)
 
-    preview, plain = gym.make(PREVIEW).unwrapped, gym.make("MRQuarterCar-v0").unwrapped
+    preview, plain = gym.make(task).unwrapped, gym.make(base).unwrapped
     check_env(preview, skip_render_check=True)
     assert preview.observation_space.shape == (31,) and plain.observation_space.shape == (6,)
     assert preview.observation_names[6:] == tuple(f"road_preview_{k}" for k in range(1, 26))
@@ -154,7 +156,7 @@ def test_the_preview_task_is_v0_with_the_road_ahead_observed():
     o2, _ = plain.reset(seed=5)
     np.testing.assert_array_equal(o1[:6], o2)
     # the road under the wheel (the full state's x_road) one step later is what the preview showed first
-    seeing = gym.make(PREVIEW, config={"observation": {"full_state": True}}).unwrapped
+    seeing = gym.make(task, config={"observation": {"full_state": True}}).unwrapped
     road = seeing.observation_names.index("x_road")
     o3, _ = seeing.reset(seed=5)
     rng = np.random.default_rng(0)
@@ -167,7 +169,7 @@ def test_the_preview_task_is_v0_with_the_road_ahead_observed():
         np.testing.assert_array_equal(o1[:6], o2)
         assert r1 == r2 and i1["dtl"] == i2["dtl"]
         assert o3[road] == pytest.approx(ahead, abs=1e-7)
-    v = gym.make_vec(PREVIEW, num_envs=3, vectorization_mode="vector_entry_point")
+    v = gym.make_vec(task, num_envs=3, vectorization_mode="vector_entry_point")
     assert v.observation_space.shape == (3, 31)
     v.close()
 
