@@ -136,7 +136,12 @@ def headline_lines(rows: list[dict[str, Any]], policies: list[str], scenarios: l
                "worse than the law, the interval excluding a tie" if change.mean() + half < 0 else
                "level with the law within the interval")
     seeds = f"{len(per_seed)} training seeds" if len(per_seed) > 1 else "one training run (no interval)"
-    return [*lines, "", f"Over the ISO scenarios, {seeds}: {verdict}.", ""]
+    lines += ["", f"Over the ISO scenarios, {seeds}: {verdict}."]
+    if ORACLE in policies:
+        share = 100 * (per_seed - law_mean) / (iso_mean(ORACLE) - law_mean)
+        lines[-1] += (f" Of the gap between the law and the oracle ({law_mean:.4g} to {iso_mean(ORACLE):.4g}) it "
+                      f"closes **{share.mean():.1f} ± {_ci95(share):.1f} %**.")
+    return [*lines, ""]
 
 
 def write_report(rows: list[dict[str, Any]], policies: list[str], scenarios: list[str], path: Path,

@@ -104,4 +104,10 @@ def test_the_headline_sets_the_best_learned_policy_against_the_best_law(learned,
     assert "`ppo:set` (the best learned policy" in text and "against `hybrid`" in text
     assert f"5 training seeds: {verdict}." in text
     change = 100 * (np.mean(learned) + 100.0) / 100.0
-    assert f"**{change:+.1f} ±" in text
+    assert f"**{change:+.1f} ±" in text and "the oracle" not in text
+    # with the oracle: the share of the law-to-oracle gap the learned policy closes
+    rows += _rows("oracle", [-50.0, -50.0])
+    text = "\n".join(headline_lines(rows, ["passive", "hybrid", "ppo:set", "oracle"], ["iso-C-20", "iso-D-20"]))
+    share = 100 * (np.mean(learned) + 100.0) / 50.0
+    assert f"(-100 to -50) it closes **{share:.1f} ±" in text
+    assert "`ppo:set`" in text and "against `hybrid`" in text  # the oracle is neither learned nor a law
