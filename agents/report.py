@@ -121,7 +121,7 @@ def headline_lines(rows: list[dict[str, Any]], policies: list[str], scenarios: l
              f"| scenario | {best_law} | {best_learned} | change |", "|---|---|---|---|"]
     for sc in scenarios:
         (lm, lc), (m, c) = s[(best_law, sc)]["return"], s[(best_learned, sc)]["return"]
-        lines.append(f"| {sc} | {lm:.4g} ± {lc:.2g} | {m:.4g} ± {c:.2g} | {100 * (m - lm) / abs(lm):+.1f} % |")
+        lines.append(f"| {sc} | {lm:.0f} ± {lc:.0f} | {m:.0f} ± {c:.0f} | {100 * (m - lm) / abs(lm):+.1f} % |")
     mine = [r for r in rows if r["policy"] == best_learned and r["scenario"] in iso]
     if mine and mine[0].get("train_seed") is not None:
         per_seed = np.array([np.mean([r["return"] for r in mine if r["train_seed"] == t])
@@ -130,7 +130,7 @@ def headline_lines(rows: list[dict[str, Any]], policies: list[str], scenarios: l
         per_seed = np.array([iso_mean(best_learned)])
     change = 100 * (per_seed - law_mean) / abs(law_mean)
     half = _ci95(change)
-    lines.append(f"| **ISO mean** | {law_mean:.4g} | {per_seed.mean():.4g} ± {_ci95(per_seed):.2g} | "
+    lines.append(f"| **ISO mean** | {law_mean:.0f} | {per_seed.mean():.0f} ± {_ci95(per_seed):.0f} | "
                  f"**{change.mean():+.1f} ± {half:.1f} %** |")
     verdict = ("better than the law, the interval excluding a tie" if change.mean() - half > 0 else
                "worse than the law, the interval excluding a tie" if change.mean() + half < 0 else
@@ -139,7 +139,7 @@ def headline_lines(rows: list[dict[str, Any]], policies: list[str], scenarios: l
     lines += ["", f"Over the ISO scenarios, {seeds}: {verdict}."]
     if ORACLE in policies:
         share = 100 * (per_seed - law_mean) / (iso_mean(ORACLE) - law_mean)
-        lines[-1] += (f" Of the gap between the law and the oracle ({law_mean:.4g} to {iso_mean(ORACLE):.4g}) it "
+        lines[-1] += (f" Of the gap between the law and the oracle ({law_mean:.0f} to {iso_mean(ORACLE):.0f}) it "
                       f"closes **{share.mean():.1f} ± {_ci95(share):.1f} %**.")
     return [*lines, ""]
 
