@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The learned-controller study (run by scripts/run.sh; alone: bash scripts/learned.sh after bash scripts/setup.sh).
 # Five training seeds each of PPO on MRQuarterCar-v0 (sensors only) and of DAgger on the preview MPC on
-# MRQuarterCarPreview-v0 and -v1 (sensors + 25 road heights ahead); benchmarked with the classic laws and
-# the oracle on the evaluation suite (out/learned/, out/learned_v1/) and on roads the suite never shows
+# MRQuarterCarPreview-v0 and -v1 (sensors + 25 road heights ahead); benchmarked with the classic laws on
+# the evaluation suite (out/learned/ with the oracle, out/learned_v1/) and on roads the suite never shows
 # (out/learned_unseen/); the best seed of each shipped to models/ (python -m agents.shipping). About
 # 95 min on a 2-core machine (PPO 5 × 2 min, DAgger 2 × 5 × 7 min, the rest the benchmarks). --quick: tiny budgets, for a look (it does
 # not ship models).
@@ -28,8 +28,8 @@ $PY evaluate.py --policies "${LAWS[@]}" runs/ppo_seeds runs/dagger_preview_seeds
   --no-progress --workers 2
 $PY evaluate.py --suite configs/eval_unseen.yml --policies "${LAWS[@]}" runs/ppo_seeds runs/dagger_preview_seeds \
   --out out/learned_unseen --force --no-progress
-$PY evaluate.py --model v1 --policies "${LAWS[@]}" runs/ppo_v1_seed0 runs/dagger_preview_v1_seeds oracle \
-  --out out/learned_v1 --force --no-progress --workers 2
+$PY evaluate.py --model v1 --policies "${LAWS[@]}" runs/ppo_v1_seed0 runs/dagger_preview_v1_seeds \
+  --out out/learned_v1 --force --no-progress
 if [ "$QUICK" = 0 ]; then
   $PY -m agents.shipping runs/ppo_seeds --name ppo_MRQuarterCar-v0 --metrics out/learned/metrics.json --force
   $PY -m agents.shipping runs/dagger_preview_seeds --name dagger_MRQuarterCarPreview-v0 \
