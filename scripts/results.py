@@ -3,6 +3,7 @@ the date and the command that made it), ``splice`` puts docs/ into README.md bet
 ``check`` (run by the test suite) fails when README.md and docs/ disagree.
 
     .venv/bin/python scripts/results.py collect   # after bash scripts/run.sh: out/, runs/ -> docs/
+    .venv/bin/python scripts/results.py learned   # after bash scripts/learned.sh alone: its tables
     .venv/bin/python scripts/results.py tuning    # after mr-suspension tune-baselines: its table
     .venv/bin/python scripts/results.py splice    # docs/ -> README.md
     .venv/bin/python scripts/results.py check
@@ -249,15 +250,18 @@ def spliced(readme: str) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="scripts/results.py", description=__doc__.splitlines()[0])
-    p.add_argument("command", choices=("collect", "tuning", "splice", "check"),
-                   help="collect: the main job's tables (and tuning); tuning: the table of configs/baselines.yml")
+    p.add_argument("command", choices=("collect", "learned", "tuning", "splice", "check"),
+                   help="collect: the main job's tables (and tuning); learned: those of scripts/learned.sh alone; "
+                   "tuning: the table of configs/baselines.yml")
     p.add_argument("--out", default=str(ROOT / "out"), help="the main job's out/ folder")
     p.add_argument("--runs", default=str(ROOT / "runs"), help="the main job's runs/ folder")
     args = p.parse_args(argv)
-    if args.command in ("collect", "tuning"):
+    if args.command in ("collect", "learned", "tuning"):
         sys.path.insert(0, str(ROOT))
         if args.command == "collect":
             collect(Path(args.out), Path(args.runs))
+        elif args.command == "learned":
+            _learned(Path(args.out), Path(args.runs))
         else:
             (ROOT / "docs" / "results" / "tuning.md").write_text(tuning_table())
         args.command = "splice"
