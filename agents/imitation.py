@@ -135,6 +135,7 @@ def _fit(setup: RunSetup, cfg: Mapping[str, Any], x: np.ndarray, y: np.ndarray, 
         loss_sum = 0.0
         for i in range(0, len(xt), batch):
             b = perm[i: i + batch]
+            # SB3's deterministic action (the Gaussian's mean), differentiable: what predict() returns, unclipped
             loss = torch.mean((policy._predict(xt[b], deterministic=True) - yt[b]) ** 2)
             opt.zero_grad()
             loss.backward()
@@ -153,9 +154,9 @@ def round_seed(seed: int, k: int) -> int:
 
 def run_dagger(setup: RunSetup, log: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Train a DAgger run set up by ``training.setup_run`` (a new run: DAgger rounds are not resumed);
-    writes best_model.zip with best_vecnormalize.pkl (the best validated round), final_model.zip
-    with vecnormalize.pkl (the last), evaluations/evaluations.npz (SB3's layout: validation returns per round
-    against the env steps collected), the dataset and run_info.json; returns the run summary."""
+    writes best_model.zip with best_vecnormalize.pkl (the best validated round), final_model.zip with
+    vecnormalize.pkl (the last), evaluations/evaluations.npz (SB3's layout: validation returns per
+    round against the env steps labelled), the dataset and run_info.json; returns the run summary."""
     import torch
 
     from .rollout import episode_returns
@@ -170,14 +171,15 @@ def run_dagger(setup: RunSetup, log: Callable[[str], None] | None = None) -> dic
     rounds = max(1, math.ceil(int(hp["n_timesteps"]) / (setup.n_envs * steps)))
     write_record(setup)
     start = time.perf_counter()
-    x = np.empty((0, 0), np.float32)
-    y = np.empty(0, np.float32)
+    xs: list[np.ndarray] = []
+    ys: list[np.ndarray] = []
     learner = None
     best, history, curve = -math.inf, [], []
     for k in range(rounds):
         xn, yn = _collect(setup, cfg, learner, round_seed(setup.seed, k))
-        x = xn if k == 0 else np.concatenate([x, xn])
-        y = yn if k == 0 else np.concatenate([y, yn])
+        xs.append(xn)
+        ys.append(yn)
+        x, y = np.concatenate(xs), np.concatenate(ys)  # every label so far: DAgger's aggregate
         learner, loss = _fit(setup, cfg, x, y, k)
         returns = episode_returns(learner, cfg, setup.eval_episodes, VALIDATION_SEED)
         value = float(np.mean(returns))
