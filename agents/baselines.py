@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 import yaml
@@ -23,6 +23,9 @@ from mr_suspension_env.quarter_car import MODELS
 
 from .base import Controller, heaviside
 from .config_files import config_file
+
+if TYPE_CHECKING:
+    from .policies import TrainedPolicy
 
 BASELINES_FILE = config_file("baselines.yml")
 
@@ -330,10 +333,17 @@ def make_controller(
     tuned: bool = True,
     model: str = "v0",
     **params: float,
-) -> Controller:
-    """A baseline by name (see :func:`baseline_names`). Parameters: explicit ``params`` first, then the
-    values in configs/baselines.yml tuned on ``MRQuarterCar-<model>`` (``tuned=True``), then the law's
-    defaults."""
+) -> Controller | TrainedPolicy:
+    """A baseline by name (see :func:`baseline_names`), or a trained agent by its run folder (e.g.
+    ``"models/best_MRQuarterCar-v0"``; see :func:`agents.policies.load_trained`). Parameters: explicit
+    ``params`` first, then the values in configs/baselines.yml tuned on ``MRQuarterCar-<model>``
+    (``tuned=True``), then the law's defaults."""
+    if name not in PRESETS and name not in CONTROLLERS and Path(name).is_dir():
+        if params:
+            raise ValueError(f"{name}: a trained agent takes no law parameters (got {', '.join(params)})")
+        from .policies import load_trained  # policies imports this module
+
+        return load_trained(name)
     if name in PRESETS:
         preset_name = name
         name, preset = PRESETS[name]

@@ -111,3 +111,16 @@ def test_the_headline_sets_the_best_learned_policy_against_the_best_law(learned,
     share = 100 * (np.mean(learned) + 100.0) / 50.0
     assert f"(-100 to -50) it closes **{share:.1f} ±" in text
     assert "`ppo:set`" in text and "against `hybrid`" in text  # the oracle is neither learned nor a law
+
+
+def test_make_controller_loads_a_run_folder_as_the_trained_agent(seed_set):
+    from agents.baselines import make_controller
+    from agents.policies import TrainedPolicy, load_trained
+
+    folder = seed_set / "seed_0"
+    agent = make_controller(str(folder))
+    assert isinstance(agent, TrainedPolicy) and agent.observation_config == load_trained(folder).observation_config
+    with pytest.raises(ValueError, match="takes no law parameters"):
+        make_controller(str(folder), c_sky=1.0)
+    with pytest.raises(ValueError, match="unknown controller 'no-such-law'"):
+        make_controller("no-such-law")
