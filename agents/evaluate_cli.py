@@ -28,6 +28,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    "(policy 'mpc'; default 50 = 0.5 s at 100 Hz)")
     p.add_argument("--mpc-replan", type=int, default=1, help="the preview MPC re-plans every N steps (default 1)")
     p.add_argument("--mpc-maxiter", type=int, default=20, help="L-BFGS-B iterations per MPC plan (default 20)")
+    p.add_argument("--mpc-road", choices=("preview", "hold"), default="preview", help="the road the MPC plans over: "
+                   "the road ahead (default) or its present height held (no preview; row mpc-H<n>-hold)")
     p.add_argument("--oracle-cache", default="default", help="folder of the oracle's cached optima (policy "
                    "'oracle'; default $MR_SUSPENSION_CACHE/oracle or ~/.cache/mr-suspension-env/oracle); "
                    "'none': no cache")
@@ -59,7 +61,8 @@ def run(args: argparse.Namespace, command: str | None = None) -> int:
         env_config = _env_config(args.env_config)
         if args.workers < 1:
             raise EvaluationError(f"--workers must be a positive integer, got {args.workers}")
-        mpc = {"horizon": args.mpc_horizon, "replan": args.mpc_replan, "maxiter": args.mpc_maxiter}
+        mpc = {"horizon": args.mpc_horizon, "replan": args.mpc_replan, "maxiter": args.mpc_maxiter,
+               "road": args.mpc_road}
         cache = None if args.oracle_cache.lower() == "none" else args.oracle_cache
         out = evaluate(args.policies, args.suite, args.seeds, args.out, args.scenarios, args.force, command,
                        progress=not args.no_progress, env_config=env_config, model=args.model, mpc=mpc,

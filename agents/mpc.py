@@ -10,6 +10,12 @@ damper's internal y, z and U included (an ideal observer), and the env's reward 
 The road it sees is the env's own buffer over the horizon at the kernel's half-substep grid: the
 same information as the ``preview_steps`` observation, at the resolution the physics uses. Near the
 episode's end its horizon is what is left of the road buffer.
+
+``road="hold"`` takes the preview away: the plan assumes the road stays at its present height over the
+horizon. On an ISO 8608 road (height spectrum ∝ n⁻², a random walk over the standard's band) the present
+height is the least-squares forecast of every later one, so this is the MPC of a controller without
+preview that still has the ideal observer: a near-causal reference for what sensors-only control can
+reach, not a bound proved (a stochastic optimum could hedge where this plans on one forecast).
 """
 
 from __future__ import annotations
@@ -22,23 +28,29 @@ import numpy as np
 
 from .oracle import OracleError, ReturnModel
 
+ROAD_MODELS = ("preview", "hold")  # the road ahead as it is; the present height held (no preview)
+
 
 class PreviewMPC:
     """Receding-horizon preview control over ``horizon`` steps, re-planned every ``replan`` steps with at
-    most ``maxiter`` L-BFGS-B iterations per plan. Call :meth:`begin_episodes` with the vector env
+    most ``maxiter`` L-BFGS-B iterations per plan, over the road ahead (``road="preview"``) or the present
+    road height held (``"hold"``: no preview). Call :meth:`begin_episodes` with the vector env
     (``rollout.run_episodes`` does) before :meth:`predict`."""
 
     damper = "mr"
     observation_config: Mapping[str, Any] = {}
 
-    def __init__(self, horizon: int = 50, replan: int = 1, maxiter: int = 20) -> None:
+    def __init__(self, horizon: int = 50, replan: int = 1, maxiter: int = 20, road: str = "preview") -> None:
         for name, value in (("horizon", horizon), ("replan", replan), ("maxiter", maxiter)):
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
                 raise OracleError(f"mpc {name} must be a positive integer, got {value!r}")
         if replan > horizon:
             raise OracleError(f"mpc replan ({replan}) must not exceed the horizon ({horizon} steps)")
-        self.horizon, self.replan, self.maxiter = int(horizon), int(replan), int(maxiter)
-        self.name = f"mpc-H{self.horizon}" + (f"-every{self.replan}" if self.replan > 1 else "")
+        if road not in ROAD_MODELS:
+            raise OracleError(f"mpc road must be one of {', '.join(ROAD_MODELS)}, got {road!r}")
+        self.horizon, self.replan, self.maxiter, self.road = int(horizon), int(replan), int(maxiter), road
+        self.name = (f"mpc-H{self.horizon}" + (f"-every{self.replan}" if self.replan > 1 else "")
+                     + ("-hold" if road == "hold" else ""))
         self.venv = None
         self.seconds = 0.0  # planning time, over all cars and steps
         self.car_steps = 0
@@ -58,6 +70,8 @@ class PreviewMPC:
         if h < 1:
             raise RuntimeError(f"car {i}: no road left in the buffer to plan over")
         road = b.road_buf[i, off: off + m2 * h + 1]
+        if self.road == "hold":
+            road = np.full_like(road, road[0])
         zi = b.wk_zi[:, i, :] if b.wk else None
         state = b.states[i]
         lo, hi = self.model.v_min, self.model.v_max

@@ -2,7 +2,9 @@
 
 On the 9 ISO scenarios of the evaluation suite (its first evaluation seed, full 10 s episodes), the
 preview MPC (``agents.mpc.PreviewMPC``, re-planning every step) at horizons of 5, 10, 25 and 50 control
-steps (0.05–0.5 s of road ahead), beside the passive car, the tuned hybrid law and the oracle (read
+steps (0.05–0.5 s of road ahead), and the same MPC at 25 steps with no preview (``road="hold"``: it plans
+on the present road height held, the least-squares forecast of a random-walk road; what a controller
+without preview could reach with an ideal observer), beside the passive car, the tuned hybrid law and the oracle (read
 from the oracle cache when the main job has filled it, else solved here). Prints and writes the mean
 gap closed, (R − R_passive)/(R_oracle − R_passive), and the planning cost per step.
 
@@ -31,6 +33,7 @@ from mr_suspension_env.batch import road_from_spec
 from mr_suspension_env.config import merge_config
 
 HORIZONS = (5, 10, 25, 50)
+HOLD_HORIZON = 25
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -66,6 +69,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"MPC H={h}: {np.mean(r):.0f}, gap closed {100 * gap(r):.1f} %, {mpc.ms_per_step:.1f} ms/step")
         rows.append(f"| preview MPC | {h} ({h / cfg['control_frequency']:.2f} s) | {np.mean(r):.0f} | "
                     f"{100 * gap(r):.1f} % | {mpc.ms_per_step:.1f} ms |")
+    hold = PreviewMPC(horizon=HOLD_HORIZON, road="hold")
+    r = returns(hold, cfg)
+    print(f"MPC H={HOLD_HORIZON}, road held: {np.mean(r):.0f}, gap closed {100 * gap(r):.1f} %")
+    rows.insert(1, f"| MPC, no preview (present road height held) | {HOLD_HORIZON} | {np.mean(r):.0f} | "
+                f"{100 * gap(r):.1f} % | {hold.ms_per_step:.1f} ms |")
     rows.append(f"| oracle (the whole road) | – | {np.mean(r_oracle):.0f} | 100 % | – |")
     if args.out:
         cmd = "benchmarks/mpc_horizon.py " + " ".join(shlex.quote(a) for a in (argv or sys.argv[1:]))

@@ -171,6 +171,37 @@ def test_bad_oracle_and_mpc_settings_are_named():
         PreviewMPC(horizon=0)
     with pytest.raises(OracleError, match="replan"):
         PreviewMPC(horizon=5, replan=6)
+    with pytest.raises(OracleError, match="mpc road must be one of preview, hold, got 'ahead'"):
+        PreviewMPC(horizon=5, road="ahead")
+
+
+@pytest.mark.parametrize("road_model", ["preview", "hold"])
+def test_mpc_plans_over_the_road_ahead_or_the_present_height_held(road_model):
+    from agents.mpc import PreviewMPC
+    from agents.rollout import run_episodes
+
+    spec = {"type": "iso8608", "road_class": "D", "speed": 20.0, "seed": 5}
+    cfg = scenario_config(None, "v0", 0.3)
+    seen = []  # (the road a plan was made over, the env's road buffer over the same samples)
+
+    class Spied(PreviewMPC):
+        def begin_episodes(self, venv):
+            super().begin_episodes(venv)
+            ascend = self.model.ascend
+
+            def spy(state, road, x0, zi, options):
+                off = int(venv.batch.offsets[0])
+                seen.append((road.copy(), venv.batch.road_buf[0, off: off + road.size].copy()))
+                return ascend(state, road, x0, zi, options)
+
+            self.model.ascend = spy
+
+    mpc = Spied(horizon=8, maxiter=2, road=road_model)
+    run_episodes(mpc, cfg, 1, 0, roads=[road_from_spec(spec, 0.3)])
+    assert len(seen) == 30 and mpc.name == ("mpc-H8" if road_model == "preview" else "mpc-H8-hold")
+    for planned, ahead in seen:
+        assert np.ptp(ahead) > 0  # the road ahead does change over the horizon
+        np.testing.assert_array_equal(planned, ahead if road_model == "preview" else np.full_like(ahead, ahead[0]))
 
 
 def _cli(*args):
