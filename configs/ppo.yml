@@ -24,3 +24,5 @@ MRQuarterCar-v0: &quarter_car
   env_config: {}
 # MRQuarterCar-v1 (tire lift-off, stops, a pre-roll start): the same settings, not re-tuned for it.
 MRQuarterCar-v1: *quarter_car
+# MRQuarterCarPreview-v0 (v0's car, the observation with the road 25 steps ahead): the same settings, not re-tuned.
+MRQuarterCarPreview-v0: *quarter_car

@@ -166,3 +166,13 @@ def test_training_on_v1_records_its_env_id(tmp_path):
     venv.close()
     res = train_cli("--algo", "ppo", "--env-id", "MRQuarterCar-v1", "--sweep", "--run-dir", str(tmp_path / "s"))
     assert res.returncode == 2 and "--env-id" in res.stderr
+
+
+def test_the_discount_ablation_is_ppo_yml_with_another_gamma_and_preview_ppo_shares_its_settings():
+    from agents.training import load_hyperparameters
+
+    shipped = load_hyperparameters("ppo")
+    ablation = load_hyperparameters("ppo", ROOT / "configs/ablations/ppo_gamma0.99.yml")
+    assert {k: v for k, v in ablation.items() if shipped.get(k) != v} == {"gamma": 0.99}
+    assert set(ablation) == set(shipped)
+    assert load_hyperparameters("ppo", env_id="MRQuarterCarPreview-v0") == shipped
