@@ -1,12 +1,11 @@
 #!/usr/bin/env bash
 # The learned-controller study (run by scripts/run.sh; alone: bash scripts/learned.sh after bash scripts/setup.sh).
 # Five training seeds each of PPO on MRQuarterCar-v0 (sensors only) and of DAgger on the preview MPC on
-# MRQuarterCarPreview-v0 (sensors + 25 road heights ahead), three of DAgger on MRQuarterCarPreview-v1 (its
-# car is about twice as slow to plan for: five seeds would add some 25 min); benchmarked with the classic
+# MRQuarterCarPreview-v0 and -v1 (sensors + 25 road heights ahead); benchmarked with the classic
 # laws on the evaluation suite (out/learned/ with the oracle, out/learned_v1/) and on roads the suite never
 # shows (out/learned_unseen/); the best seed of each shipped to models/ (python -m agents.shipping). About
-# 100 min on a 2-core machine (PPO 5 × 2 min, DAgger v0 5 × 6 min, v1 3 × 12 min, the benchmarks the rest,
-# the oracle's 15 of them until it is cached). --quick: tiny budgets, for a look (it does not ship models).
+# 100 min on a 2-core machine (PPO 5 × 2 min, DAgger 2 × 5 × 5.5 min, the benchmarks the rest, the
+# oracle's 15 of them until it is cached). --quick: tiny budgets, for a look (it does not ship models).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
@@ -32,8 +31,7 @@ if [ "$QUICK" = 0 ]; then
   $PY -m agents.shipping runs/dagger_preview_seeds --name dagger_MRQuarterCarPreview-v0 \
     --metrics out/learned/metrics.json --force
 fi
-V1_SEEDS=(0 1 2)
-$PY train.py --algo dagger --env-id MRQuarterCarPreview-v1 --seeds "${V1_SEEDS[@]}" \
+$PY train.py --algo dagger --env-id MRQuarterCarPreview-v1 --seeds "${SEEDS[@]}" \
   --run-dir runs/dagger_preview_v1_seeds --force "${DAGGER_STEPS[@]}"
 # PPO on v1 (sensors only) comes from the main job (scripts/run.sh) when it has run
 PPO_V1=()
