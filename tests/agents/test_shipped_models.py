@@ -12,7 +12,7 @@ SHIPPED = sorted(p.parent.name for p in MODELS.glob("*/run_info.json") if not p.
 
 def test_the_repository_ships_a_model_for_each_task_it_benchmarks_learning_on():
     assert (MODELS / "README.md").is_file()
-    for task in ("MRQuarterCar-v0", "MRQuarterCarPreview-v0"):
+    for task in ("MRQuarterCar-v0", "MRQuarterCarPreview-v0", "MRQuarterCarPreview-v1"):
         link = MODELS / f"best_{task}"
         assert link.is_symlink() and (link / "best_model.zip").is_file(), task
         assert json.loads((link / "run_info.json").read_text())["env_id"] == task
@@ -33,7 +33,7 @@ def test_a_shipped_model_reproduces_its_recorded_validation_return(name):
     assert info["shipped"]["validation_return"] == pytest.approx(info["best_validation_return"], rel=1e-6)
 
 
-@pytest.mark.parametrize("task", ["MRQuarterCar-v0", "MRQuarterCarPreview-v0"])
+@pytest.mark.parametrize("task", ["MRQuarterCar-v0", "MRQuarterCarPreview-v0", "MRQuarterCarPreview-v1"])
 def test_make_controller_loads_a_shipped_model(task):
     import numpy as np
 
