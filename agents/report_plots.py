@@ -39,18 +39,21 @@ def write_plots(histories: dict[str, dict], rows: list[dict[str, Any]], curve: l
             save_figure(fig, out / fname)
         else:
             plt.close(fig)
-    fig, ax = plt.subplots(figsize=(8, 6))
-    for label, h in histories.items():
-        idx = [i for i, (sc, _, _) in enumerate(h["episodes"]) if sc == "paper-harmonic"]
-        if idx:
-            late = slice(round(3.0 * h["control_frequency"]), None)  # after the first 3 s: the periodic part
-            ax.plot(h["sws_rate"][idx[0], late], h["damper_force"][idx[0], late], lw=0.8, label=label)
-    ax.set_xlabel("damper velocity (m/s)")
-    ax.set_ylabel("damping force (N)")
-    ax.set_title("Force vs velocity on the harmonic road, after 3 s (cf. Fig. 19)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    save_figure(fig, out / "force_velocity.png")
+    harmonic = {label: [i for i, (sc, _, _) in enumerate(h["episodes"]) if sc == "paper-harmonic"]
+                for label, h in histories.items()}
+    if any(harmonic.values()):  # a suite or --scenarios without the harmonic road has no loop to draw
+        fig, ax = plt.subplots(figsize=(8, 6))
+        for label, h in histories.items():
+            if harmonic[label]:
+                i = harmonic[label][0]
+                late = slice(round(3.0 * h["control_frequency"]), None)  # after the first 3 s: the periodic part
+                ax.plot(h["sws_rate"][i, late], h["damper_force"][i, late], lw=0.8, label=label)
+        ax.set_xlabel("damper velocity (m/s)")
+        ax.set_ylabel("damping force (N)")
+        ax.set_title("Force vs velocity on the harmonic road, after 3 s (cf. Fig. 19)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+        save_figure(fig, out / "force_velocity.png")
     policies = list(dict.fromkeys(r["policy"] for r in rows))
     for metric, label, _ in report_metrics(rows):
         fig, ax = plt.subplots(figsize=(max(6, 0.6 * len(policies)), 4))

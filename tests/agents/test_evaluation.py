@@ -27,11 +27,18 @@ def small_run(tmp_path_factory):
     return out
 
 
+def test_the_force_velocity_loop_is_drawn_where_the_harmonic_road_was_run(tmp_path):
+    res = evaluate_cli("--policies", "passive", "--scenarios", "paper-harmonic", "--out", str(tmp_path / "o"))
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "o" / "force_velocity.png").is_file() and "Warning" not in res.stderr
+
+
 def test_writes_every_file_with_the_right_columns(small_run):
     from mr_suspension_env import metrics
 
-    for name in ("metrics.csv", "metrics.json", "report.md", "tradeoff.png", "bar_acc_aw.png", "force_velocity.png"):
+    for name in ("metrics.csv", "metrics.json", "report.md", "tradeoff.png", "bar_acc_aw.png"):
         assert (small_run / name).exists(), name
+    assert not (small_run / "force_velocity.png").exists()  # no harmonic road in the run: no loop to draw
     rows = list(csv.DictReader(io.StringIO((small_run / "metrics.csv").read_text())))
     assert len(rows) == 2 * 3  # policies × seeds
     fs, load = 100.0, 2707.0
