@@ -37,20 +37,27 @@ def seed_set_curve(set_dir: Path) -> tuple[np.ndarray, np.ndarray]:
 
 def reference_returns(set_dir: Path) -> dict[str, float]:
     """The reference laws' mean return on a seed set's validation roads, with its env settings."""
+    manifest = read_manifest(set_dir)
+    info = json.loads((member_dir(set_dir, int(manifest["seeds"][0])) / "run_info.json").read_text())
+    return validation_returns_of_laws(info, [name for name, _ in REFERENCES])
+
+
+def validation_returns_of_laws(info: Mapping, names: Sequence[str]) -> dict[str, float]:
+    """Each named baseline's mean return on the validation roads of the run whose run_info.json is
+    ``info``: its car, its ``env_config``, its validation episodes (tuned values of that car)."""
+    from mr_suspension_env.config import model_overrides
+
     from .baselines import env_config_for, make_controller
     from .rollout import episode_returns
     from .training import ENV_ID, VALIDATION_SEED, model_of
 
-    manifest = read_manifest(set_dir)
-    info = json.loads((member_dir(set_dir, int(manifest["seeds"][0])) / "run_info.json").read_text())
     model = model_of(info.get("env_id", ENV_ID))
-    from mr_suspension_env.config import model_overrides
-
+    base = {**model_overrides(model), **info["hyperparameters"].get("env_config", {})}
     out = {}
-    for name, _ in REFERENCES:
+    for name in names:
         c = make_controller(name, model=model)
-        cfg = env_config_for(c, {**model_overrides(model), **info["hyperparameters"].get("env_config", {})})
-        out[name] = float(episode_returns(c, cfg, info["validation"]["episodes"], VALIDATION_SEED).mean())
+        out[name] = float(episode_returns(c, env_config_for(c, base), info["validation"]["episodes"],
+                                          VALIDATION_SEED).mean())
     return out
 
 
@@ -73,10 +80,9 @@ def plot_learning_curves(sets: Mapping[str, Path], path: Path, references: Mappi
         half = np.array([_ci95(returns[:, j]) for j in range(returns.shape[1])])
         line, = ax.plot(steps, mean, marker="o", ms=3, label=f"{label} ({len(returns)} seeds)")
         ax.fill_between(steps, mean - half, mean + half, color=line.get_color(), alpha=0.25)
-    styles = ("k:", "k--", "k-.")
-    for (name, text), style in zip(REFERENCES, styles, strict=True):
+    for (name, text), style in zip(REFERENCES, (":", "--", "-."), strict=True):
         if name in references:
-            ax.axhline(references[name], ls=style[1:], color="k", lw=1, label=f"{text}: {references[name]:.0f}")
+            ax.axhline(references[name], ls=style, color="k", lw=1, label=f"{text}: {references[name]:.0f}")
     ax.set_xscale("log")
     ax.set_xlabel("env steps (PPO: steps trained; DAgger: steps labelled by the expert)")
     ax.set_ylabel("mean validation return (16 roads)")

@@ -38,22 +38,16 @@ def _ranking(report: str) -> str:
 
 
 def _training_table(runs: Path) -> str:
-    from agents.baselines import env_config_for, make_controller, tuned_values
-    from agents.rollout import episode_returns
-    from agents.training import ENV_ID, VALIDATION_SEED, model_of
-    from mr_suspension_env.config import model_overrides
+    from agents.baselines import tuned_values
+    from agents.learning_curves import validation_returns_of_laws
+    from agents.training import ENV_ID, model_of
 
     rows, refs = [], {}
     for run_name in ("ppo_seed0", "sac_seed0", "ppo_v1_seed0"):
         info = json.loads((runs / run_name / "run_info.json").read_text())
-        hp, episodes = info["hyperparameters"], info["validation"]["episodes"]
         model = model_of(info.get("env_id", ENV_ID))
         if model not in refs:  # the baselines on the same validation roads, with the run's env and config
-            refs[model] = {}
-            for name in ("passive", "constant", "mr-0V", "hybrid"):
-                c = make_controller(name, model=model)
-                cfg = env_config_for(c, {**model_overrides(model), **hp.get("env_config", {})})
-                refs[model][name] = float(episode_returns(c, cfg, episodes, VALIDATION_SEED).mean())
+            refs[model] = validation_returns_of_laws(info, ("passive", "constant", "mr-0V", "hybrid"))
         ref = refs[model]
         rows.append(f"| {info['algo'].upper()} `{info['config_file'] and Path(info['config_file']).name}` on {model} | "
                     f"{info['num_timesteps'] / 1e6:.2f} M | {info['wall_seconds'] / 60:.1f} min | "
