@@ -267,7 +267,7 @@ def cmd_fit(args: argparse.Namespace) -> int:
     if args.current_dependent:
         if args.model != "modified_bouc_wen":
             raise CLIError("--current-dependent fits the modified_bouc_wen model (eqs. 14–16)")
-        cf = identify.fit_current_dependent(records, seed=args.seed)
+        cf = identify.fit_current_dependent(records, seed=args.seed, free_n=args.free_n, global_stage=args.global_stage)
         for name, e in cf.nrmse.items():
             print(f"{args.model} (current-dependent) on {name}: NRMSE {e:.4f}")
         print(json.dumps(cf.params, indent=1))
@@ -280,7 +280,7 @@ def cmd_fit(args: argparse.Namespace) -> int:
         shown = ", ".join("unknown" if c is None else f"{c:g} A" for c in ordered)
         raise CLIError(f"--data mixes coil currents ({shown}); fit one current at a time, or pass "
                        "--current-dependent (modified_bouc_wen)")
-    result = identify.fit(args.model, records, seed=args.seed)
+    result = identify.fit(args.model, records, seed=args.seed, free_n=args.free_n, global_stage=args.global_stage)
     for name, e in zip(result.records, result.nrmse, strict=True):
         print(f"{args.model} on {name}: NRMSE {e:.4f}")
     print(json.dumps(result.params, indent=1))
@@ -438,6 +438,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--current-dependent", action="store_true",
                    help="modified_bouc_wen only: α, c0, c1 affine in the coil current across the records")
+    p.add_argument("--free-n", action="store_true", help="fit the Bouc-Wen exponent n too (1–10; default n = 2, "
+                   "the car's exact stroke map)")
+    p.add_argument("--global", dest="global_stage", action="store_true",
+                   help="add a differential-evolution start before the local least squares (slower)")
     p.add_argument("--out", help="JSON of the fit: every parameter (fixed ones too), the data, the version; "
                    "reloads with `predict --params`")
     p.add_argument("--plot", help="PNG overlay of measured and predicted loops")

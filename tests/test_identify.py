@@ -96,3 +96,42 @@ def test_current_dependent_fit_covers_all_currents_with_one_model():
     assert cf.model_at(1.0).alpha > cf.model_at(0.0).alpha
     with pytest.raises(ValueError, match="two or more currents"):
         fit_current_dependent(records[:1])
+
+
+def test_the_general_z_map_solves_the_z_equation():
+    """For n = 2 it agrees with the exact Riccati map; for n = 1.5 with Radau on dz/ds."""
+    from scipy.integrate import solve_ivp
+
+    from mr_suspension_env.identify.along_record import _riccati_params, general_z
+    from mr_suspension_env.kernel.stroke_map import bouc_wen_z
+
+    A, beta, gamma = 1.0, 3e6, 2e6
+    p = _riccati_params(A, beta, gamma)
+    for n in (2.0, 1.5):
+        bound = (A / (beta + gamma)) ** (1.0 / n)
+        for z0 in (-0.9 * bound, 0.0, 0.6 * bound):
+            for ds in (0.02 * bound, -0.5 * bound, 5.0 * bound):
+
+                def rate(s, z, d=np.sign(ds)):  # dz/ds along |ds|, the stroke's direction d folded in
+                    return [d * A - (beta * d + gamma * np.sign(z[0])) * abs(z[0]) ** n]
+
+                ref = solve_ivp(rate, (0.0, abs(ds)), [z0], method="Radau", rtol=1e-12, atol=1e-9 * bound).y[0, -1]
+                got = general_z(z0, ds, A, beta, gamma, n)
+                assert got == pytest.approx(ref, rel=1e-6, abs=5e-6 * bound)  # |z|^1.5 is not smooth at z = 0
+                if n == 2.0:
+                    assert got == pytest.approx(bouc_wen_z(z0, ds, p), rel=1e-7, abs=1e-9 * bound)
+
+
+def test_records_count_alike_in_a_joint_fit():
+    """The summed squares of a fit are the sum of its records' squared NRMSEs (weights by RMS force and
+    length), so a 0 A test is not outvoted by the 1 A tests' tenfold forces."""
+    from mr_suspension_env.identify.fitting import record_weights
+
+    records = [load_sine_test(DATA_DIR / n) for n in ("10mm1Hz0A.txt", "25mm0x5Hz1A.txt")]
+    model = make_damper("modified_bouc_wen", c0=2e4, k0=1e3, alpha=3e5, gamma=3e5, beta=3e5, f0=0.0, k1=1e3,
+                        c1=3e5, A=1.0, n=2.0)
+    from mr_suspension_env.identify import nrmse
+
+    squares = sum(float(np.sum((w * (model_force(model, r) - r.force)) ** 2))
+                  for w, r in zip(record_weights(records), records, strict=True))
+    assert squares == pytest.approx(sum(e**2 for e in nrmse(model, records)), rel=1e-12)

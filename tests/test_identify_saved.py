@@ -43,10 +43,26 @@ def test_a_fit_predicts_another_motion_of_the_same_damper(one_fit):
     assert p.force.shape == other.force.shape and 0.0 < p.nrmse < 0.5  # a real prediction, not a copy
 
 
-def test_a_model_with_another_n_is_refused_not_changed():
+def test_a_model_with_another_n_is_simulated_with_its_own_n():
     rec = load_sine_test(DATA_DIR / "10mm1Hz1A.txt")
-    with pytest.raises(ValueError, match=r"n = 6\.69"):
-        model_force(make_damper("modified_bouc_wen", n=6.69), rec)
+    base = dict(c0=1.4e4, k0=1e4, alpha=4.5e5, gamma=3.3e5, beta=3.3e5, f0=0.0, k1=1e4, c1=2.8e5, A=1.0)
+    two = model_force(make_damper("modified_bouc_wen", **base, n=2.0), rec)
+    # the general map at n = 2 is the exact one to its step error; another n gives other forces
+    np.testing.assert_allclose(model_force(make_damper("modified_bouc_wen", **base, n=2.0), rec, general=True), two,
+                               rtol=0, atol=1e-6 * np.abs(two).max())
+    three = model_force(make_damper("modified_bouc_wen", **base, n=3.0), rec)
+    assert np.all(np.isfinite(three)) and np.abs(three - two).max() > 0.01 * np.abs(two).max()
+    with pytest.raises(ValueError, match=r"n = 0\.5"):
+        model_force(make_damper("modified_bouc_wen", **base, n=0.5), rec)
+
+
+def test_a_fit_with_n_free_saves_n_and_reloads_exactly():
+    rec = load_sine_test(DATA_DIR / "10mm1Hz1A.txt")
+    result = fit("modified_bouc_wen", [rec], seed=0, starts=1, max_nfev=40, free_n=True)
+    j = json.loads(json.dumps(fit_to_json(result)))
+    assert "n" in j["fitted"] and set(j["fixed"]) == {"A"} and 1.0 <= j["params"]["n"] <= 10.0
+    assert j["params"]["n"] != 2.0  # it moved
+    assert predict(j, rec).nrmse == result.nrmse[0]
 
 
 @pytest.mark.parametrize(("change", "match"), [({"format": 0}, "format"), ({"model": "magic"}, "magic"),

@@ -7,10 +7,10 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.optimize import least_squares
+from scipy.optimize import differential_evolution, least_squares
 
 from ..dampers import MODELS, make_damper
-from .along_record import FITTABLE, FIXED, SIGNED, model_force, nrmse
+from .along_record import FITTABLE, FIXED, N_RANGE, SIGNED, model_force, nrmse
 from .records import Record
 
 
@@ -75,6 +75,11 @@ def _initial_guess(name: str, records: list[Record]) -> dict[str, float]:
     return g
 
 
+GLOBAL_SPAN = 3.0  # the global stage searches e^±3 (20×) around each scale guess, f0 within ±1 RMS force
+GLOBAL_GENERATIONS = 30
+GLOBAL_POPULATION = 8  # × the number of parameters
+
+
 class _Parameters:
     """Fitted parameters as one vector: positive ones as logarithms, the signed (f0) in RMS-force units.
 
@@ -88,17 +93,32 @@ class _Parameters:
         self.theta0 = np.array([guess[k] / f_scale if k in SIGNED else math.log(guess[k]) for k in self.keys])
         self.lower = np.where(self.signed, -10.0, self.theta0 - 12.0)
         self.upper = np.where(self.signed, 10.0, self.theta0 + 12.0)
+        if "n" in self.keys:  # the exponent within the range the z map takes, not e^±12 around 2
+            i = self.keys.index("n")
+            self.lower[i], self.upper[i] = math.log(N_RANGE[0]), math.log(N_RANGE[1])
+            self.theta0[i] = min(max(self.theta0[i], self.lower[i] + 1e-6), self.upper[i] - 1e-6)
 
     def unpack(self, theta: np.ndarray) -> dict[str, float]:
         return {k: (th * self.f_scale if k in SIGNED else math.exp(th)) for k, th in zip(self.keys, theta, strict=True)}
 
-    def solve(self, residual, seed: int, starts: int, max_nfev: int):
-        """The best of ``starts`` least-squares runs: the guess, then seeded log-normal perturbations."""
+    def solve(self, residual, seed: int, starts: int, max_nfev: int, global_stage: bool = False):
+        """The best of ``starts`` least-squares runs: the guess, then seeded log-normal perturbations; with
+        ``global_stage`` one more, started from the best point of a differential evolution over
+        ``GLOBAL_SPAN`` around the guess (a global search over the whole e^±12 box would take hours)."""
         rng = np.random.default_rng(seed)
-        best = None
-        for s in range(starts):
+        begins = [self.theta0]
+        for _ in range(1, starts):
             jitter = np.where(self.signed, 0.1, 1.0) * rng.normal(size=self.theta0.size)
-            start = self.theta0 if s == 0 else np.clip(self.theta0 + jitter, self.lower + 1e-9, self.upper - 1e-9)
+            begins.append(np.clip(self.theta0 + jitter, self.lower + 1e-9, self.upper - 1e-9))
+        if global_stage:
+            lo = np.maximum(self.lower, self.theta0 - np.where(self.signed, 1.0, GLOBAL_SPAN))
+            hi = np.minimum(self.upper, self.theta0 + np.where(self.signed, 1.0, GLOBAL_SPAN))
+            de = differential_evolution(lambda th: float(np.sum(residual(th) ** 2)), list(zip(lo, hi, strict=True)),
+                                        seed=seed, maxiter=GLOBAL_GENERATIONS, popsize=GLOBAL_POPULATION, tol=1e-6,
+                                        polish=False, init="sobol")
+            begins.append(de.x)
+        best = None
+        for start in begins:
             sol = least_squares(residual, start, bounds=(self.lower, self.upper), method="trf", x_scale="jac",
                                 max_nfev=max_nfev)
             if best is None or sol.cost < best.cost:
@@ -112,8 +132,18 @@ def _capped(res: np.ndarray) -> np.ndarray:
     return np.clip(np.where(np.isfinite(res), res, 1e6), -1e6, 1e6)
 
 
-def fit(name: str, records: list[Record], seed: int = 0, starts: int = 3, max_nfev: int = 400) -> FitResult:
-    """Least-squares fit of model ``name`` to ``records`` (all at one coil current)."""
+def record_weights(records: list[Record]) -> list[float]:
+    """Each record's residual weight, 1/(RMS force · √samples): the summed squares are then the sum of the
+    records' squared NRMSEs, so a long record or a large force does not outvote the others (a 0 A test's
+    forces are a tenth of a 1 A test's)."""
+    return [1.0 / (float(np.sqrt(np.mean(r.force**2))) * math.sqrt(r.force.size)) for r in records]
+
+
+def fit(name: str, records: list[Record], seed: int = 0, starts: int = 3, max_nfev: int = 400,
+        free_n: bool = False, global_stage: bool = False) -> FitResult:
+    """Least-squares fit of model ``name`` to ``records`` (all at one coil current), each record weighted
+    by ``record_weights``; ``free_n`` fits the Bouc-Wen exponent n too (within ``N_RANGE``), else n = 2;
+    ``global_stage`` adds a differential-evolution start (``_Parameters.solve``)."""
     if name not in MODELS:
         raise ValueError(f"unknown damper model {name!r}; choose one of {', '.join(MODELS)}")
     if name not in FITTABLE:
@@ -122,20 +152,22 @@ def fit(name: str, records: list[Record], seed: int = 0, starts: int = 3, max_nf
         raise ValueError("fit needs at least one record")
     g = _initial_guess(name, records)
     f_scale = float(np.sqrt(np.mean(np.concatenate([r.force for r in records]) ** 2)))
-    space = _Parameters(g, f_scale)
     fixed = {k: v for k, v in FIXED.items() if k in {f.name for f in MODELS[name].__dataclass_fields__.values()}}
+    if free_n and "n" in fixed:
+        g["n"] = fixed.pop("n")
+    space = _Parameters(g, f_scale)
     template = make_damper(name, **{**g, **fixed})
-    weights = [1.0 / math.sqrt(r.force.size) for r in records]  # each record counts equally
+    weights = record_weights(records)
 
     def residual(theta):
         try:
             model = replace(template, **space.unpack(theta))
-        except ValueError:
+            parts = [w * (model_force(model, r, free_n) - r.force) for w, r in zip(weights, records, strict=True)]
+        except ValueError:  # parameters the model refuses, or a z map beyond any damper's
             return np.full(sum(r.force.size for r in records), 1e3)
-        parts = [w * (model_force(model, r) - r.force) / f_scale for w, r in zip(weights, records, strict=True)]
         return _capped(np.concatenate(parts))
 
-    best = space.solve(residual, seed, starts, max_nfev)
+    best = space.solve(residual, seed, starts, max_nfev, global_stage)
     params = space.unpack(best.x)
     model = replace(template, **params)
     return FitResult(model, params, nrmse(model, records), [r.name for r in records], float(best.cost))
@@ -151,16 +183,18 @@ class CurrentFit:
     currents: dict[str, float] = field(default_factory=dict)  # record name → coil current, A
 
     def model_at(self, current: float):
-        """The modified Bouc-Wen model at a coil current (A)."""
+        """The modified Bouc-Wen model at a coil current (A); n is 2 unless the fit freed it."""
         p = self.params
         return make_damper("modified_bouc_wen", c0=p["c0a"] + p["c0b"] * current, c1=p["c1a"] + p["c1b"] * current,
                            alpha=p["alpha_a"] + p["alpha_b"] * current, k0=p["k0"], k1=p["k1"], beta=p["beta"],
-                           gamma=p["gamma"], f0=p["f0"], A=FIXED["A"], n=FIXED["n"])
+                           gamma=p["gamma"], f0=p["f0"], A=FIXED["A"], n=p.get("n", FIXED["n"]))
 
 
-def fit_current_dependent(records: list[Record], seed: int = 0, starts: int = 2, max_nfev: int = 300) -> CurrentFit:
+def fit_current_dependent(records: list[Record], seed: int = 0, starts: int = 2, max_nfev: int = 300,
+                          free_n: bool = False, global_stage: bool = False) -> CurrentFit:
     """One modified Bouc-Wen model for records at several coil currents: α, c0, c1 affine in the current
-    (eqs. 14–16, the current standing in for the voltage), the other parameters shared."""
+    (eqs. 14–16, the current standing in for the voltage), the other parameters shared (n too, when
+    ``free_n``); records weighted by ``record_weights``."""
     if any(r.current is None for r in records):
         raise ValueError("every record needs its coil current (shipped file names carry it)")
     if len({r.current for r in records}) < 2:
@@ -175,19 +209,20 @@ def fit_current_dependent(records: list[Record], seed: int = 0, starts: int = 2,
         g[f"{name}a" if name != "alpha" else "alpha_a"] = max(g_lo[key] - slope * lo.current, 1e-3 * g_hi[key])
         g[f"{name}b" if name != "alpha" else "alpha_b"] = slope
     f_scale = float(np.sqrt(np.mean(np.concatenate([r.force for r in records]) ** 2)))
-    space = _Parameters({k: g[k] for k in CURRENT_PARAMS}, f_scale)
+    space = _Parameters({**{k: g[k] for k in CURRENT_PARAMS}, **({"n": FIXED["n"]} if free_n else {})}, f_scale)
+    weights = record_weights(records)
 
     def residual(theta):
         cf = CurrentFit(space.unpack(theta), {})
         parts = []
-        for r in records:
+        for w, r in zip(weights, records, strict=True):
             try:
-                f = model_force(cf.model_at(r.current), r)
+                f = model_force(cf.model_at(r.current), r, free_n)
             except ValueError:
                 f = np.full(r.force.size, np.nan)
-            parts.append((f - r.force) / (f_scale * math.sqrt(r.force.size)))
+            parts.append(w * (f - r.force))
         return _capped(np.concatenate(parts))
 
-    cf = CurrentFit(space.unpack(space.solve(residual, seed, starts, max_nfev).x), {})
+    cf = CurrentFit(space.unpack(space.solve(residual, seed, starts, max_nfev, global_stage).x), {})
     return CurrentFit(cf.params, {r.name: nrmse(cf.model_at(r.current), [r])[0] for r in records},
                       {r.name: float(r.current) for r in records})

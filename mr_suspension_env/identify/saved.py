@@ -31,7 +31,8 @@ def fit_to_json(fit: FitResult | CurrentFit, *, data: Sequence[str | Path] = (),
     common = {"format": FORMAT, "package_version": _version(), "data": [str(p) for p in data], "seed": seed}
     if isinstance(fit, CurrentFit):
         return {**common, "model": "modified_bouc_wen", "current_dependent": True, "params": dict(fit.params),
-                "fixed": dict(FIXED), "fitted": list(CURRENT_PARAMS), "nrmse": dict(fit.nrmse),
+                "fixed": {k: v for k, v in FIXED.items() if k not in fit.params}, "fitted": list(fit.params),
+                "nrmse": dict(fit.nrmse),
                 "records": list(fit.nrmse), "currents": sorted(set(fit.currents.values()))}
     model = fit.model
     params = {f.name: float(getattr(model, f.name)) for f in fields(model)}  # type: ignore[arg-type]
@@ -55,7 +56,8 @@ class SavedFit:
         if current is None:
             raise ValueError(f"{self.source}: a current-dependent fit needs the coil current (--current, or a "
                              "record whose file name carries it)")
-        return CurrentFit({k: self.params[k] for k in CURRENT_PARAMS}, {}).model_at(float(current))
+        return CurrentFit({k: self.params[k] for k in (*CURRENT_PARAMS, "n") if k in self.params}, {}).model_at(
+            float(current))
 
 
 def load_fit(fit: str | Path | Mapping[str, Any], source: str | None = None) -> SavedFit:
@@ -108,6 +110,9 @@ def mr_damper_params(fit: str | Path | Mapping[str, Any]) -> dict[str, float]:
         raise ValueError(f"{saved.source}: the car's damper needs a current-dependent fit (`mr-suspension fit "
                          "--model modified_bouc_wen --current-dependent`), this one holds one current")
     p = saved.params
+    if p.get("n", FIXED["n"]) != FIXED["n"]:  # the car's kernel integrates z by the exact n = 2 map
+        raise ValueError(f"{saved.source}: the car's damper takes n = 2 (its exact stroke map); this fit has "
+                         f"n = {p['n']:g} — refit without --free-n for the car")
     currents = data.get("currents")
     if not (isinstance(currents, list) and len(currents) >= 2 and all(isinstance(c, (int, float)) for c in currents)):
         raise ValueError(f"{saved.source}: the fit does not say which coil currents it was fitted on ('currents'); "
