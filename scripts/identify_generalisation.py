@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -27,50 +28,66 @@ def motion(name: str) -> str:
     return name.split("Hz")[0] + "Hz"
 
 
+def _task(spec: tuple) -> tuple:
+    """One fit: ("own", current, record name, free_n) → its in-sample NRMSE; ("fold", current, held-out
+    motion, free_n) or ("dependent", None, held-out motion, free_n) → (fitted-on mean, predicted)."""
+    kind, current, which, free_n, seed = spec
+    records = [load_sine_test(p) for p in shipped_records()]
+    if kind == "own":
+        return spec, fit(MODEL, [r for r in records if r.name == which], seed=seed, free_n=free_n).nrmse[0]
+    if kind == "fold":
+        at = [r for r in records if r.current == current]
+        result = fit(MODEL, [r for r in at if motion(r.name) != which], seed=seed, free_n=free_n)
+        return spec, (float(np.mean(result.nrmse)), nrmse(result.model, [r for r in at if motion(r.name) == which])[0])
+    cf = fit_current_dependent([r for r in records if motion(r.name) != which], seed=seed, free_n=free_n)
+    held = [nrmse(cf.model_at(r.current), [r])[0] for r in records if motion(r.name) == which]
+    return spec, (float(np.mean(list(cf.nrmse.values()))), float(np.mean(held)))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", type=Path, help="Markdown table (default: print only)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--free-n-currents", type=float, nargs="*", default=[0.0, 1.0],
+                    help="currents (A) of the n-free rows (default 0 and 1: each takes ~13 CPU-minutes)")
+    ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
     started = time.perf_counter()
     records = [load_sine_test(p) for p in shipped_records()]
     motions = sorted({motion(r.name) for r in records})
     currents = sorted({r.current for r in records})
+    rows = [(False, c) for c in currents] + [(True, c) for c in currents if c in args.free_n_currents]
+    specs = []
+    for free_n, c in rows:
+        specs += [("own", c, r.name, free_n, args.seed) for r in records if r.current == c]
+        specs += [("fold", c, m, free_n, args.seed) for m in motions]
+    specs += [("dependent", None, m, free_n, args.seed) for free_n in (False, True) for m in motions]
+    with ProcessPoolExecutor(args.workers) as pool:
+        done = dict(pool.map(_task, specs))
+    print(f"{len(specs)} fits in {time.perf_counter() - started:.0f} s")
     head = ("| model | current (A) | own fit, mean (bound) | fitted on, mean | "
             + " | ".join(f"predicted {m}" for m in motions) + " | predicted mean |")
     lines = [head, "|---" * (5 + len(motions)) + "|"]
 
-    def row(label, current, own, fitted, predicted):
-        cells = " | ".join(f"{predicted[m]:.3f}" for m in motions)
-        lines.append(f"| {label} | {current} | {own} | {np.mean(fitted):.3f} | {cells} | "
-                     f"**{np.mean(list(predicted.values())):.3f}** |")
-        print(lines[-1], f"({time.perf_counter() - started:.0f} s)", flush=True)
+    def row(label, current, own, folds):
+        cells = " | ".join(f"{p:.3f}" for _, p in folds)
+        lines.append(f"| {label} | {current} | {own} | {np.mean([f for f, _ in folds]):.3f} | {cells} | "
+                     f"**{np.mean([p for _, p in folds]):.3f}** |")
 
+    for free_n, c in rows:
+        own = np.mean([done[("own", c, r.name, free_n, args.seed)] for r in records if r.current == c])
+        row(f"{MODEL}, {'n free' if free_n else 'n = 2'}", f"{c:g}", f"{own:.3f}",
+            [done[("fold", c, m, free_n, args.seed)] for m in motions])
     for free_n in (False, True):
-        label = f"{MODEL}, " + ("n free" if free_n else "n = 2")
-        for current in currents:
-            at = [r for r in records if r.current == current]
-            own = np.mean([fit(MODEL, [r], seed=args.seed, free_n=free_n).nrmse[0] for r in at])
-            fitted, predicted = [], {}
-            for m in motions:
-                result = fit(MODEL, [r for r in at if motion(r.name) != m], seed=args.seed, free_n=free_n)
-                fitted.append(np.mean(result.nrmse))
-                predicted[m] = nrmse(result.model, [r for r in at if motion(r.name) == m])[0]
-            row(label, f"{current:g}", f"{own:.3f}", fitted, predicted)
-    for free_n in (False, True):
-        fitted, predicted = [], {}
-        for m in motions:
-            cf = fit_current_dependent([r for r in records if motion(r.name) != m], seed=args.seed, free_n=free_n)
-            fitted.append(np.mean(list(cf.nrmse.values())))
-            predicted[m] = float(np.mean([nrmse(cf.model_at(r.current), [r])[0]
-                                          for r in records if motion(r.name) == m]))
-        row(f"current-dependent (affine), {'n free' if free_n else 'n = 2'}", "all", "–", fitted, predicted)
-    text = (f"_Made by `.venv/bin/python scripts/identify_generalisation.py --out {args.out}` "
-            f"({time.perf_counter() - started:.0f} s)._\n\n"
+        row(f"current-dependent (affine), {'n free' if free_n else 'n = 2'}", "all", "–",
+            [done[("dependent", None, m, free_n, args.seed)] for m in motions])
+    command = "scripts/identify_generalisation.py" + (f" --out {args.out}" if args.out else "")
+    text = (f"_Made by `.venv/bin/python {command}` ({time.perf_counter() - started:.0f} s with "
+            f"{args.workers} workers)._\n\n"
             "NRMSE = RMS(model − measured)/RMS(measured). *Own fit*: each record fitted alone (in-sample; no "
             "prediction of that record can beat it). *Fitted on*: the fit's NRMSE on the records it was fitted "
-            "to, mean over the four folds. *Predicted*: the NRMSE on the held-out motion (at every current for "
-            "the current-dependent model, averaged).\n\n" + "\n".join(lines) + "\n")
+            "to, mean over the four folds. *Predicted*: the NRMSE on the held-out motion (for the "
+            "current-dependent model, the mean over its five currents).\n\n" + "\n".join(lines) + "\n")
     if args.out:
         args.out.write_text(text)
     print(text)

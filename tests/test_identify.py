@@ -91,7 +91,7 @@ def test_current_dependent_fit_covers_all_currents_with_one_model():
     records = [load_sine_test(p) for p in sorted(DATA_DIR.glob("10mm1Hz*.txt"))]
     assert sorted(r.current for r in records) == [0.0, 0.25, 0.5, 0.75, 1.0]
     cf = fit_current_dependent(records, seed=0)
-    assert max(cf.nrmse.values()) < 0.15  # one model for 0–1 A (0.07–0.11 measured)
+    assert max(cf.nrmse.values()) < 0.15  # one model for 0–1 A (0.067–0.086 measured)
     assert cf.params["alpha_b"] > 0 and cf.params["c0b"] > 0  # the yield force grows with current
     assert cf.model_at(1.0).alpha > cf.model_at(0.0).alpha
     with pytest.raises(ValueError, match="two or more currents"):
@@ -112,10 +112,9 @@ def test_the_general_z_map_solves_the_z_equation():
         for z0 in (-0.9 * bound, 0.0, 0.6 * bound):
             for ds in (0.02 * bound, -0.5 * bound, 5.0 * bound):
 
-                def rate(s, z, d=np.sign(ds)):  # dz/ds along |ds|, the stroke's direction d folded in
-                    return [d * A - (beta * d + gamma * np.sign(z[0])) * abs(z[0]) ** n]
-
-                ref = solve_ivp(rate, (0.0, abs(ds)), [z0], method="Radau", rtol=1e-12, atol=1e-9 * bound).y[0, -1]
+                d = float(np.sign(ds))  # dz/ds along |ds|, the stroke's direction d folded in
+                ref = solve_ivp(lambda s, z, d=d, n=n: [d * A - (beta * d + gamma * np.sign(z[0])) * abs(z[0]) ** n],
+                                (0.0, abs(ds)), [z0], method="Radau", rtol=1e-12, atol=1e-9 * bound).y[0, -1]
                 got = general_z(z0, ds, A, beta, gamma, n)
                 assert got == pytest.approx(ref, rel=1e-6, abs=5e-6 * bound)  # |z|^1.5 is not smooth at z = 0
                 if n == 2.0:

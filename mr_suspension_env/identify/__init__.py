@@ -3,11 +3,12 @@
 Each model is simulated on the measured motion and the force error minimised with
 ``scipy.optimize.least_squares``.
 
-Scope of this first version: the stateless models (Bingham, Herschel-Bulkley, hysteretic Bingham ±
-mass) and the Bouc-Wen family with n = 2 (Bouc-Wen ± mass, with variable damping, modified
-Bouc-Wen ± mass), whose z follows the measured stroke through the kernel's exact n = 2 Riccati map
-(the form of the paper's Table 1 fit); A is held at 1 (it only rescales z against α). Positive
-parameters are fitted in log space, f0 in units of the RMS force; a few seeded starts.
+Models: the stateless ones (Bingham, Herschel-Bulkley, hysteretic Bingham ± mass) and the Bouc-Wen
+family (Bouc-Wen ± mass, with variable damping, modified Bouc-Wen ± mass), whose z follows the measured
+stroke through the kernel's exact n = 2 Riccati map (the form of the paper's Table 1 fit), or for a
+free n through the same map integrated numerically; A is held at 1 (it only rescales z against α).
+Positive parameters are fitted in log space, f0 in units of the RMS force; a few seeded starts and
+optionally a differential-evolution one; records weighted so each counts by its NRMSE.
 NRMSE = RMS(F_model − F_measured) / RMS(F_measured).
 
 Modules: ``records`` (loading), ``along_record`` (a model driven by a record), ``fitting``, ``report``,

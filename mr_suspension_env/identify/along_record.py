@@ -23,6 +23,7 @@ FIXED = {"A": 1.0, "n": 2.0}
 SIGNED = {"f0"}
 N_RANGE = (1.0, 10.0)  # n a fit may take: below 1, |z|^n has no bounded slope at z = 0 (the map's step rule)
 Z_STEP = 0.1  # a general-n map step spans at most this share of the z equation's fastest scale
+SATURATED = 1e-13  # |dz/ds| below this share of A: z is on its fixed point
 MAX_Z_STEPS = 1000  # per increment: more means z saturates within a hundredth of one sample's stroke, which the
 # record cannot resolve (a fit's trial point so far out is refused, not integrated for minutes)
 
@@ -53,6 +54,8 @@ def general_z(z0, ds, A, beta, gamma, n):
     h = ds / m
     for _ in range(m):
         k1 = _general_rate(z, A, beta, gamma, n)
+        if z > 0.0 and abs(k1) <= SATURATED * A:  # on the stable fixed point z_bound: z stays there, to the
+            break  # digit (a saturated z, most of a stroke, would otherwise take all m steps)
         k2 = _general_rate(z + 0.5 * h * k1, A, beta, gamma, n)
         k3 = _general_rate(z + 0.5 * h * k2, A, beta, gamma, n)
         k4 = _general_rate(z + h * k3, A, beta, gamma, n)
