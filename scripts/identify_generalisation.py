@@ -12,6 +12,7 @@ all five currents predicts the fourth motion at every current.
 from __future__ import annotations
 
 import argparse
+import datetime
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -82,8 +83,8 @@ def main() -> None:
         row(f"current-dependent (affine), {'n free' if free_n else 'n = 2'}", "all", "–",
             [done[("dependent", None, m, free_n, args.seed)] for m in motions])
     command = "scripts/identify_generalisation.py" + (f" --out {args.out}" if args.out else "")
-    text = (f"_Made by `.venv/bin/python {command}` ({time.perf_counter() - started:.0f} s with "
-            f"{args.workers} workers)._\n\n"
+    text = (f"_Made by `.venv/bin/python {command}` on {datetime.date.today().isoformat()} "
+            f"({time.perf_counter() - started:.0f} s with {args.workers} workers)._\n\n"
             "NRMSE = RMS(model − measured)/RMS(measured). *Own fit*: each record fitted alone (in-sample; no "
             "prediction of that record can beat it). *Fitted on*: the fit's NRMSE on the records it was fitted "
             "to, mean over the four folds. *Predicted*: the NRMSE on the held-out motion (for the "

@@ -134,3 +134,20 @@ def test_records_count_alike_in_a_joint_fit():
     squares = sum(float(np.sum((w * (model_force(model, r) - r.force)) ** 2))
                   for w, r in zip(record_weights(records), records, strict=True))
     assert squares == pytest.approx(sum(e**2 for e in nrmse(model, records)), rel=1e-12)
+
+
+def test_the_global_stage_and_its_flags(record_1A, tmp_path, capsys):
+    """A differential-evolution start can only add a candidate: the fit is at least as good; the CLI
+    passes --global and --free-n through, and --free-n on a model without n is refused."""
+    import json
+
+    from mr_suspension_env import cli
+
+    local = fit("bingham", [record_1A], seed=0)
+    assert fit("bingham", [record_1A], seed=0, global_stage=True).cost <= local.cost * (1 + 1e-9)
+    out = tmp_path / "b.json"
+    assert cli.main(["fit", "--model", "bingham", "--data", str(DATA_DIR / "10mm1Hz1A.txt"), "--global",
+                     "--out", str(out)]) == 0
+    assert json.loads(out.read_text())["model"] == "bingham"
+    assert cli.main(["fit", "--model", "bingham", "--data", str(DATA_DIR / "10mm1Hz1A.txt"), "--free-n"]) != 0
+    assert "bingham has no Bouc-Wen exponent n" in capsys.readouterr().err

@@ -158,3 +158,16 @@ def test_fit_predict_and_rank_models_draw_their_plots(tmp_path):
     for png in (tmp_path / "fit.png", tmp_path / "pred.png", tmp_path / "rank" / "bingham.png"):
         assert png.stat().st_size > 10_000, png  # a drawn figure
     assert (tmp_path / "rank" / "ranking.md").read_text().startswith("_Made by `mr-suspension rank-models")
+
+
+def test_a_current_dependent_fit_with_n_free_predicts_but_cannot_drive_the_car():
+    from mr_suspension_env.identify import mr_damper_params
+
+    recs = [load_sine_test(DATA_DIR / f"10mm1Hz{c}A.txt") for c in ("0", "1")]
+    cf = fit_current_dependent(recs, seed=0, starts=1, max_nfev=15, free_n=True)
+    j = json.loads(json.dumps({**fit_to_json(cf), "currents": [0.0, 1.0]}))
+    assert "n" in j["fitted"] and "n" not in j["fixed"] and j["params"]["n"] != 2.0
+    for r in recs:
+        assert predict(j, r).nrmse == pytest.approx(cf.nrmse[r.name], rel=1e-12)
+    with pytest.raises(ValueError, match="takes n = 2"):
+        mr_damper_params(j)

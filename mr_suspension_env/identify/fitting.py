@@ -153,7 +153,9 @@ def fit(name: str, records: list[Record], seed: int = 0, starts: int = 3, max_nf
     g = _initial_guess(name, records)
     f_scale = float(np.sqrt(np.mean(np.concatenate([r.force for r in records]) ** 2)))
     fixed = {k: v for k, v in FIXED.items() if k in {f.name for f in MODELS[name].__dataclass_fields__.values()}}
-    if free_n and "n" in fixed:
+    if free_n:
+        if "n" not in fixed:
+            raise ValueError(f"free_n: {name} has no Bouc-Wen exponent n to fit")
         g["n"] = fixed.pop("n")
     space = _Parameters(g, f_scale)
     template = make_damper(name, **{**g, **fixed})
