@@ -38,8 +38,8 @@ def _general_rate(z, A, beta, gamma, n):
 def general_z(z0, ds, A, beta, gamma, n):
     """z after an internal-stroke increment ``ds`` from ``z0`` for any n ≥ 1, the map that
     ``kernel.stroke_map.bouc_wen_z`` gives exactly for n = 2: dz/ds is free of time, so z is a function of
-    the stroke travelled; RK4 in s, steps no longer than ``Z_STEP`` over the equation's fastest rate
-    n·A/z_bound (z_bound = (A/(β+|γ|))^(1/n)) and ``Z_STEP`` of the distance to it."""
+    the stroke travelled; RK4 in s, each step at most ``Z_STEP`` over the largest |∂(dz/ds)/∂z| on the
+    way, n·A/z_bound at the bound z_bound = (A/(β+|γ|))^(1/n) (or at z0 if it starts beyond)."""
     sign = math.copysign(1.0, ds)
     z = z0 * sign
     ds *= sign
@@ -49,7 +49,7 @@ def general_z(z0, ds, A, beta, gamma, n):
     scale = max(n * A / bound, n * (beta + abs(gamma)) * abs(z) ** (n - 1.0))
     steps = math.ceil(ds * scale / Z_STEP)
     if steps > MAX_Z_STEPS:  # parameters far outside any damper (a wild trial point of a fit): refused
-        raise ValueError("the Bouc-Wen z map needs more than MAX_Z_STEPS steps for one increment")
+        raise ValueError("the Bouc-Wen z map needs more than 1000 steps (MAX_Z_STEPS) for one increment")
     m = max(1, int(steps))
     h = ds / m
     for _ in range(m):
@@ -64,10 +64,10 @@ def general_z(z0, ds, A, beta, gamma, n):
 
 
 @njit(cache=True)
-def _z_map(z0, ds, p, A, beta, gamma, n):
-    if n == 2.0:  # n < 0 asks for the general map at |n| (a fit moving n differentiates one map)
+def _z_map(z0, ds, p, A, beta, gamma, n, general):
+    if n == 2.0 and not general:  # general: a fit moving n differentiates one map on both sides of 2
         return bouc_wen_z(z0, ds, p)
-    return general_z(z0, ds, A, beta, gamma, abs(n))
+    return general_z(z0, ds, A, beta, gamma, n)
 
 
 def _riccati_params(A: float, beta: float, gamma: float) -> np.ndarray:
@@ -77,16 +77,16 @@ def _riccati_params(A: float, beta: float, gamma: float) -> np.ndarray:
 
 
 @njit(cache=True)
-def _z_along_stroke(x, p, A, beta, gamma, n):
+def _z_along_stroke(x, p, A, beta, gamma, n, general):
     """z of eq. 9 along the measured stroke (dz/dx is free of time): exactly for n = 2."""
     z = np.zeros(x.size)
     for k in range(1, x.size):
-        z[k] = _z_map(z[k - 1], x[k] - x[k - 1], p, A, beta, gamma, n)
+        z[k] = _z_map(z[k - 1], x[k] - x[k - 1], p, A, beta, gamma, n, general)
     return z
 
 
 @njit(cache=True)
-def _modified_states(t, x, v, c0, c1, k0, alpha, p, A, beta, gamma, n):
+def _modified_states(t, x, v, c0, c1, k0, alpha, p, A, beta, gamma, n, general):
     """(y, z) of eqs. 11–12 along the measured motion, the lower end fixed: the kernel's RK4
     (``kernel.rk4``) on y and the internal stroke s per sample interval, the motion given at its start,
     middle and end, z from the stroke map at every stage (exact for n = 2)."""
@@ -100,18 +100,18 @@ def _modified_states(t, x, v, c0, c1, k0, alpha, p, A, beta, gamma, n):
         y0, z0 = y[k], z[k]
         yd1 = internal_rate(x[k], v[k], 0.0, y0, z0, c0, c1, alpha, k0, inv)
         r1 = v[k] - yd1
-        z2 = _z_map(z0, h2 * r1, p, A, beta, gamma, n)
+        z2 = _z_map(z0, h2 * r1, p, A, beta, gamma, n, general)
         yd2 = internal_rate(xm, vm, 0.0, y0 + h2 * yd1, z2, c0, c1, alpha, k0, inv)
         r2 = vm - yd2
-        z3 = _z_map(z0, h2 * r2, p, A, beta, gamma, n)
+        z3 = _z_map(z0, h2 * r2, p, A, beta, gamma, n, general)
         yd3 = internal_rate(xm, vm, 0.0, y0 + h2 * yd2, z3, c0, c1, alpha, k0, inv)
         r3 = vm - yd3
-        z4 = _z_map(z0, h * r3, p, A, beta, gamma, n)
+        z4 = _z_map(z0, h * r3, p, A, beta, gamma, n, general)
         yd4 = internal_rate(x[k + 1], v[k + 1], 0.0, y0 + h * yd3, z4, c0, c1, alpha, k0, inv)
         r4 = v[k + 1] - yd4
         h6 = h / 6.0
         y[k + 1] = y0 + increment(weighted(yd1, yd2, yd3), yd4, h6)
-        z[k + 1] = _z_map(z0, increment(weighted(r1, r2, r3), r4, h6), p, A, beta, gamma, n)
+        z[k + 1] = _z_map(z0, increment(weighted(r1, r2, r3), r4, h6), p, A, beta, gamma, n, general)
     return y, z
 
 
@@ -124,7 +124,7 @@ def model_force(model, rec: Record, general: bool = False) -> np.ndarray:
     if model.n < N_RANGE[0]:
         raise ValueError(f"{name} with n = {model.n!r}: forces along a record need n ≥ {N_RANGE[0]:g} (below it "
                          "|z|^n has an unbounded slope at z = 0)")
-    shape = (float(model.A), float(model.beta), float(model.gamma), -float(model.n) if general else float(model.n))
+    shape = (float(model.A), float(model.beta), float(model.gamma), float(model.n), bool(general))
     p = _riccati_params(model.A, model.beta, model.gamma)
     if name in BOUC_WEN_Z:
         z = _z_along_stroke(rec.x, p, *shape)

@@ -135,7 +135,7 @@ def _capped(res: np.ndarray) -> np.ndarray:
 def record_weights(records: list[Record]) -> list[float]:
     """Each record's residual weight, 1/(RMS force · √samples): the summed squares are then the sum of the
     records' squared NRMSEs, so a long record or a large force does not outvote the others (a 0 A test's
-    forces are a tenth of a 1 A test's)."""
+    forces are about an eighth of a 1 A test's)."""
     return [1.0 / (float(np.sqrt(np.mean(r.force**2))) * math.sqrt(r.force.size)) for r in records]
 
 
