@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import functools
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -29,11 +30,17 @@ def motion(name: str) -> str:
     return name.split("Hz")[0] + "Hz"
 
 
+@functools.cache
+def _records() -> tuple:
+    """The shipped records, read once per worker process."""
+    return tuple(load_sine_test(p) for p in shipped_records())
+
+
 def _task(spec: tuple) -> tuple:
     """One fit: ("own", current, record name, free_n) → its in-sample NRMSE; ("fold", current, held-out
     motion, free_n) or ("dependent", None, held-out motion, free_n) → (fitted-on mean, predicted)."""
     kind, current, which, free_n, seed = spec
-    records = [load_sine_test(p) for p in shipped_records()]
+    records = _records()
     if kind == "own":
         return spec, fit(MODEL, [r for r in records if r.name == which], seed=seed, free_n=free_n).nrmse[0]
     if kind == "fold":
@@ -54,7 +61,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
     started = time.perf_counter()
-    records = [load_sine_test(p) for p in shipped_records()]
+    records = _records()
     motions = sorted({motion(r.name) for r in records})
     currents = sorted({r.current for r in records})
     rows = [(False, c) for c in currents] + [(True, c) for c in currents if c in args.free_n_currents]

@@ -164,7 +164,8 @@ def fit(name: str, records: list[Record], seed: int = 0, starts: int = 3, max_nf
     def residual(theta):
         try:
             model = replace(template, **space.unpack(theta))
-            parts = [w * (model_force(model, r, free_n) - r.force) for w, r in zip(weights, records, strict=True)]
+            parts = [w * (model_force(model, r, general=free_n) - r.force)
+                     for w, r in zip(weights, records, strict=True)]
         except ValueError:  # parameters the model refuses, or a z map beyond any damper's
             return np.full(sum(r.force.size for r in records), 1e3)
         return _capped(np.concatenate(parts))
@@ -219,7 +220,7 @@ def fit_current_dependent(records: list[Record], seed: int = 0, starts: int = 2,
         parts = []
         for w, r in zip(weights, records, strict=True):
             try:
-                f = model_force(cf.model_at(r.current), r, free_n)
+                f = model_force(cf.model_at(r.current), r, general=free_n)
             except ValueError:
                 f = np.full(r.force.size, np.nan)
             parts.append(w * (f - r.force))
