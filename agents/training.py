@@ -32,7 +32,10 @@ from .config_files import config_file
 
 ENV_ID = "MRQuarterCar-v0"  # the default task
 ENV_IDS = tuple(TASKS)  # the tasks a config file may have a section for
-ALGOS = ("ppo", "sac", "dagger")  # dagger: imitation of the preview MPC (``imitation``), a PPO policy
+# tqc, crossq: sb3-contrib's off-policy algorithms (TQC: distributional critics with the top quantiles
+# dropped; CrossQ: batch-normalised critics without target networks). dagger: imitation of the preview
+# MPC (``imitation``), a PPO policy.
+ALGOS = ("ppo", "sac", "tqc", "crossq", "dagger")
 PROJECT_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "env_config", "eval_freq", "eval_episodes",
                 "checkpoint_freq", "action_low"}
 # Validation roads: training-sampler roads drawn with this seed. The evaluation suite uses independent
@@ -51,11 +54,13 @@ class ConfigError(ValueError):
 
 
 def _algo_class(algo: str):
+    from sb3_contrib import TQC, CrossQ
     from stable_baselines3 import PPO, SAC
 
     if algo not in ALGOS:
         raise ConfigError(f"unknown algorithm {algo!r}; choose one of {', '.join(ALGOS)}")
-    return {"ppo": PPO, "sac": SAC, "dagger": PPO}[algo]  # DAgger fits a PPO policy: PPO's loaders load it
+    # DAgger fits a PPO policy: PPO's loaders load it
+    return {"ppo": PPO, "sac": SAC, "tqc": TQC, "crossq": CrossQ, "dagger": PPO}[algo]
 
 
 def default_config_path(algo: str) -> Path:

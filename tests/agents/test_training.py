@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -15,8 +16,9 @@ def train_cli(*args, timeout=600):
                           text=True, timeout=timeout, cwd=ROOT)
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac"])
+@pytest.mark.parametrize("algo", ["ppo", "sac", "tqc", "crossq"])
 def test_smoke_run_writes_a_loadable_model_and_the_run_record(algo, tmp_path):
+    from sb3_contrib import TQC, CrossQ
     from stable_baselines3 import PPO, SAC
 
     run = tmp_path / algo
@@ -28,8 +30,25 @@ def test_smoke_run_writes_a_loadable_model_and_the_run_record(algo, tmp_path):
     assert any((run / "tensorboard").rglob("events.out.tfevents.*"))
     info = json.loads((run / "run_info.json").read_text())
     assert info["seed"] == 0 and info["num_timesteps"] >= 300 and "stable_baselines3" in info["packages"]
-    model = {"ppo": PPO, "sac": SAC}[algo].load(run / "final_model.zip")
+    model = {"ppo": PPO, "sac": SAC, "tqc": TQC, "crossq": CrossQ}[algo].load(run / "final_model.zip")
     assert model.observation_space.shape == (6,)
+
+
+@pytest.mark.parametrize("algo", ["tqc", "crossq"])
+def test_the_contrib_algorithms_learn_from_their_shipped_configs(algo, tmp_path):
+    """configs/tqc.yml and crossq.yml as shipped, with a budget past learning_starts: the critics and
+    the actor are updated (the smoke run above stops before the first update)."""
+    from agents.training import load_hyperparameters, train
+    from agents.policies import TrainedPolicy
+
+    hp = {**load_hyperparameters(algo), "n_timesteps": 400, "n_envs": 2, "learning_starts": 100, "eval_freq": 200,
+          "eval_episodes": 2}
+    summary = train(algo, hyperparameters=hp, run_dir=tmp_path / algo, progress_bar=False)
+    assert summary["num_timesteps"] >= 400 and summary["best_validation_return"] < 0
+    policy = TrainedPolicy(tmp_path / algo, 6)
+    assert policy.model._n_updates > 0
+    action, _ = policy.predict(np.zeros((3, 6), np.float32))
+    assert action.shape == (3, 1) and np.all((action >= 0) & (action <= 2))  # SB3's rescaling onto the box
 
 
 def test_resume_continues_the_step_count_with_the_replay_buffer(tmp_path):
@@ -176,3 +195,6 @@ def test_the_discount_ablation_is_ppo_yml_with_another_gamma_and_preview_ppo_sha
     assert {k: v for k, v in ablation.items() if shipped.get(k) != v} == {"gamma": 0.99}
     assert set(ablation) == set(shipped)
     assert load_hyperparameters("ppo", env_id="MRQuarterCarPreview-v0") == shipped
+    observability = load_hyperparameters("ppo", ROOT / "configs/ablations/ppo_full_state.yml")
+    assert {k: v for k, v in observability.items() if shipped.get(k) != v} == {
+        "env_config": {"observation": {"full_state": True}}}
