@@ -10,6 +10,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from mr_suspension_env.config import default_config, merge_config
 from mr_suspension_env.params import MRDamperParams
 from mr_suspension_env.vector_env import MRQuarterCarVectorEnv
@@ -21,7 +23,10 @@ from .suite import EvaluationError
 
 class TrainedPolicy:
     """An SB3 model from a run folder (best_model.zip, else final_model.zip) with its VecNormalize
-    observation statistics, behind the same ``predict`` as the baselines."""
+    observation statistics, behind the same ``predict`` as the baselines. A run trained with
+    ``frame_stack: k`` acts on its last k normalised observations, stacked as SB3's ``VecFrameStack``
+    stacks them (zeros before the first); :meth:`begin_episodes` (``rollout.run_episodes`` calls it)
+    clears the stack for new episodes, as does a change of batch size."""
 
     damper = "mr"
 
@@ -44,10 +49,13 @@ class TrainedPolicy:
             self.model = _algo_class(algo).load(model_path, device="cpu")
         except Exception as exc:  # a corrupt zip raises many kinds of errors
             raise EvaluationError(f"{model_path}: cannot load the model ({type(exc).__name__}: {exc})") from None
+        self.frame_stack = int(info["hyperparameters"].get("frame_stack", 1))
+        self._stack: np.ndarray | None = None
         shape = self.model.observation_space.shape
-        if shape != (observation_dim,):
+        if shape != (observation_dim * self.frame_stack,):
+            stacked = f" × {self.frame_stack} stacked" if self.frame_stack > 1 else ""
             raise EvaluationError(f"{model_path}: trained for observations of shape {shape}, but the evaluation env "
-                                  f"gives ({observation_dim},)")
+                                  f"gives ({observation_dim},){stacked}")
         self.normalizer = None
         # the statistics the loaded model was validated with: best_model.zip's own where saved (runs since
         # 2026-12-14), else the final ones (an older run's best model then scores slightly off its record)
@@ -63,8 +71,20 @@ class TrainedPolicy:
         self.name = f"{algo}:{run_dir.name}"
         self.observation_config: dict[str, Any] = {}
 
+    def begin_episodes(self, venv=None) -> None:
+        """New episodes start: the observation history (``frame_stack``) is cleared."""
+        self._stack = None
+
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         obs = self.normalizer.normalize_obs(observation) if self.normalizer is not None else observation
+        if self.frame_stack > 1:
+            obs = np.asarray(obs, dtype=np.float32)
+            width = obs.shape[-1]
+            if self._stack is None or self._stack.shape != (*obs.shape[:-1], width * self.frame_stack):
+                self._stack = np.zeros((*obs.shape[:-1], width * self.frame_stack), dtype=np.float32)
+            self._stack = np.roll(self._stack, -width, axis=-1)  # the oldest observation out, as VecFrameStack
+            self._stack[..., -width:] = obs
+            obs = self._stack
         return self.model.predict(obs, deterministic=True)
 
 

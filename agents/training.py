@@ -3,7 +3,9 @@
 Hyperparameter files follow rl-baselines3-zoo: a YAML mapping keyed by env id (with an optional
 ``default`` block underneath it), holding ``n_timesteps``, ``policy``, ``policy_kwargs``, the
 algorithm's keyword arguments (schedules as ``lin_<value>``), and this project's keys ``n_envs``,
-``normalize``, ``env_config`` (the env settings), ``eval_freq``, ``eval_episodes``, ``checkpoint_freq``.
+``normalize``, ``env_config`` (the env settings), ``eval_freq``, ``eval_episodes``, ``checkpoint_freq``,
+``frame_stack`` (the policy sees its last k observations, SB3's ``VecFrameStack`` over the normalised ones;
+``policies.TrainedPolicy`` stacks them the same way when it acts).
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ ENV_IDS = tuple(TASKS)  # the tasks a config file may have a section for
 # MPC (``imitation``), a PPO policy.
 ALGOS = ("ppo", "sac", "tqc", "crossq", "dagger")
 PROJECT_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "env_config", "eval_freq", "eval_episodes",
-                "checkpoint_freq", "action_low"}
+                "checkpoint_freq", "action_low", "frame_stack"}
 # Validation roads: training-sampler roads drawn with this seed. The evaluation suite uses independent
 # per-seed ISO 8608 profiles (a different generator), and tuning uses seed 7: the sets are disjoint.
 VALIDATION_SEED = 424242
@@ -135,7 +137,8 @@ def check_hyperparameters(algo: str, hp: Mapping[str, Any], source: str, env_id:
 # The value each known key must have (SB3 checks few of them, some only deep inside learn()).
 VALUE_KINDS = {
     "n_timesteps": "count", "n_envs": "count", "eval_freq": "count", "eval_episodes": "count",
-    "checkpoint_freq": "count", "epochs": "count", "n_steps": "count", "batch_size": "count", "n_epochs": "count",
+    "checkpoint_freq": "count", "frame_stack": "count", "epochs": "count", "n_steps": "count", "batch_size": "count",
+    "n_epochs": "count",
     "buffer_size": "count", "learning_starts": "count_or_zero", "gradient_steps": "gradient_steps",
     "target_update_interval": "count",
     "gamma": "unit", "gae_lambda": "unit", "tau": "unit", "learning_rate": "rate", "clip_range": "rate",
@@ -323,6 +326,10 @@ class RunSetup:
         return int(self.hp.get("eval_episodes", 16))
 
     @property
+    def frame_stack(self) -> int:
+        return int(self.hp.get("frame_stack", 1))
+
+    @property
     def normalize(self) -> tuple[bool, dict[str, Any]]:
         """Whether to normalise, and VecNormalize's keywords (zoo style: true, false or a mapping)."""
         value = self.hp.get("normalize", False)
@@ -377,7 +384,7 @@ def open_envs(setup: RunSetup, opened: list[Any]):
     """Phase 2: the training and validation envs (monitored, normalised as configured); each is
     appended to ``opened`` as soon as it exists, so the caller can close it on every path."""
     from stable_baselines3.common.monitor import ResultsWriter
-    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+    from stable_baselines3.common.vec_env import VecFrameStack, VecMonitor, VecNormalize
 
     hp, run = setup.hp, setup.run
     env_config, action_low = hp.get("env_config", {}), hp.get("action_low")
@@ -396,6 +403,8 @@ def open_envs(setup: RunSetup, opened: list[Any]):
         else:
             train_env = VecNormalize(train_env, gamma=hp.get("gamma", 0.99), **normalize_kwargs)
         eval_env = VecNormalize(eval_env, training=False, norm_reward=False)  # wrapped as train_env
+    if setup.frame_stack > 1:  # outermost: the stack holds normalised observations, as TrainedPolicy's does
+        train_env, eval_env = VecFrameStack(train_env, setup.frame_stack), VecFrameStack(eval_env, setup.frame_stack)
     train_env.seed(setup.seed)
     return train_env, eval_env
 

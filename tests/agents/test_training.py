@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from agents.training import ConfigError
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -38,8 +40,8 @@ def test_smoke_run_writes_a_loadable_model_and_the_run_record(algo, tmp_path):
 def test_the_contrib_algorithms_learn_from_their_shipped_configs(algo, tmp_path):
     """configs/tqc.yml and crossq.yml as shipped, with a budget past learning_starts: the critics and
     the actor are updated (the smoke run above stops before the first update)."""
-    from agents.training import load_hyperparameters, train
     from agents.policies import TrainedPolicy
+    from agents.training import load_hyperparameters, train
 
     hp = {**load_hyperparameters(algo), "n_timesteps": 400, "n_envs": 2, "learning_starts": 100, "eval_freq": 200,
           "eval_episodes": 2}
@@ -185,6 +187,27 @@ def test_training_on_v1_records_its_env_id(tmp_path):
     venv.close()
     res = train_cli("--algo", "ppo", "--env-id", "MRQuarterCar-v1", "--sweep", "--run-dir", str(tmp_path / "s"))
     assert res.returncode == 2 and "--env-id" in res.stderr
+
+
+def test_a_frame_stacked_run_is_evaluated_on_the_history_it_was_trained_on(tmp_path):
+    """``frame_stack: 3``: SB3's VecFrameStack in training; TrainedPolicy stacks the same way, so the
+    benchmark's rollout reproduces the validation return the run recorded."""
+    from agents.policies import TrainedPolicy
+    from agents.shipping import validation_return
+    from agents.training import load_hyperparameters, train
+
+    hp = {**load_hyperparameters("ppo"), "frame_stack": 3, "n_timesteps": 512, "n_envs": 2, "n_steps": 256,
+          "batch_size": 256, "eval_freq": 256, "eval_episodes": 2}
+    summary = train("ppo", hyperparameters=hp, run_dir=tmp_path / "stacked", progress_bar=False)
+    policy = TrainedPolicy(tmp_path / "stacked", 6)
+    assert policy.model.observation_space.shape == (18,)
+    assert validation_return(tmp_path / "stacked") == pytest.approx(summary["best_validation_return"], rel=1e-6)
+    first, _ = policy.predict(np.ones((2, 6), np.float32))
+    policy.predict(np.full((2, 6), 5.0, np.float32))
+    policy.begin_episodes()  # a new episode forgets the old history
+    assert np.array_equal(policy.predict(np.ones((2, 6), np.float32))[0], first)
+    with pytest.raises(ConfigError, match="frame_stack"):
+        train("ppo", hyperparameters={**hp, "frame_stack": 0}, run_dir=tmp_path / "bad", progress_bar=False)
 
 
 def test_the_discount_ablation_is_ppo_yml_with_another_gamma_and_preview_ppo_shares_its_settings():
