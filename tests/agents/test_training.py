@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from agents.training import ConfigError
 
@@ -221,3 +222,8 @@ def test_the_discount_ablation_is_ppo_yml_with_another_gamma_and_preview_ppo_sha
     observability = load_hyperparameters("ppo", ROOT / "configs/ablations/ppo_full_state.yml")
     assert {k: v for k, v in observability.items() if shipped.get(k) != v} == {
         "env_config": {"observation": {"full_state": True}}}
+    history = load_hyperparameters("ppo", ROOT / "configs/ablations/ppo_frame_stack4.yml")
+    assert {k: v for k, v in history.items() if shipped.get(k) != v} == {"frame_stack": 4}
+    noise = load_hyperparameters("ppo", ROOT / "configs/ablations/ppo_sensor_noise.yml")
+    evaluated_with = yaml.safe_load((ROOT / "configs/ablations/sensor_noise.yml").read_text())
+    assert {k: v for k, v in noise.items() if shipped.get(k) != v} == {"env_config": evaluated_with}
