@@ -4,7 +4,10 @@ validation roads as horizontal lines."""
 
 from __future__ import annotations
 
+import datetime as dt
 import json
+import shlex
+import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -16,18 +19,25 @@ from .report import _ci95
 REFERENCES = (("passive", "passive"), ("constant", "best constant (tuned)"), ("hybrid", "hybrid (tuned)"))
 
 
+def members(folder: Path) -> list[Path]:
+    """The run folders of a seed set (train.py --seeds), or a single run folder as a set of one."""
+    manifest = read_manifest(folder)
+    if manifest is not None:
+        return [member_dir(folder, int(s)) for s in manifest["seeds"]]
+    if (folder / "run_info.json").is_file():
+        return [folder]
+    raise ValueError(f"{folder}: neither a seed set (seeds.json) nor a run folder (run_info.json)")
+
+
 def seed_set_curve(set_dir: Path) -> tuple[np.ndarray, np.ndarray]:
     """(env steps, returns (seeds, evaluations)): each member's mean validation return at each
     evaluation (evaluations/evaluations.npz, as SB3's EvalCallback and DAgger write it), over the
-    evaluations every member has."""
-    manifest = read_manifest(set_dir)
-    if manifest is None:
-        raise ValueError(f"{set_dir}: not a seed set (no seeds.json)")
+    evaluations every member has. A single run folder is a set of one."""
     curves = []
-    for seed in manifest["seeds"]:
-        path = member_dir(set_dir, int(seed)) / "evaluations" / "evaluations.npz"
+    for run in members(set_dir):
+        path = run / "evaluations" / "evaluations.npz"
         if not path.exists():
-            raise ValueError(f"{path}: missing (seed {seed} has no validation history)")
+            raise ValueError(f"{path}: missing ({run.name} has no validation history)")
         data = np.load(path)
         curves.append((np.asarray(data["timesteps"]), np.asarray(data["results"]).mean(axis=1)))
     n = min(len(t) for t, _ in curves)
@@ -36,9 +46,8 @@ def seed_set_curve(set_dir: Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def reference_returns(set_dir: Path) -> dict[str, float]:
-    """The reference laws' mean return on a seed set's validation roads, with its env settings."""
-    manifest = read_manifest(set_dir)
-    info = json.loads((member_dir(set_dir, int(manifest["seeds"][0])) / "run_info.json").read_text())
+    """The reference laws' mean return on a seed set's (or a run's) validation roads, with its env settings."""
+    info = json.loads((members(set_dir)[0] / "run_info.json").read_text())
     return validation_returns_of_laws(info, [name for name, _ in REFERENCES])
 
 
@@ -95,13 +104,12 @@ def plot_learning_curves(sets: Mapping[str, Path], path: Path, references: Mappi
 
 
 def curve_table(sets: Mapping[str, Path], references: Mapping[str, float]) -> str:
-    """Markdown: per seed set, its best validation return per seed (run_info) and their mean ± 95 %
-    interval, the steps and wall time, and the change against the hybrid law on the same roads."""
+    """Markdown: per seed set (or single run), its best validation return per seed (run_info) and their
+    mean ± 95 % interval, the steps and wall time, and the change against the hybrid law on the same roads."""
     lines = ["| seed set | task | seeds | steps per seed | wall time per seed | best validation return, mean ± 95 % "
              "| per seed | vs hybrid |", "|---|---|---|---|---|---|---|---|"]
     for label, folder in sets.items():
-        runs = [member_dir(Path(folder), int(s)) for s in read_manifest(Path(folder))["seeds"]]
-        infos = [json.loads((run / "run_info.json").read_text()) for run in runs]
+        infos = [json.loads((run / "run_info.json").read_text()) for run in members(Path(folder))]
         best = np.array([i["best_validation_return"] for i in infos])
         hybrid = references["hybrid"]
         steps = np.mean([i["num_timesteps"] for i in infos])
@@ -117,10 +125,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     import argparse
 
     p = argparse.ArgumentParser(prog="python -m agents.learning_curves", description=__doc__.splitlines()[0])
-    p.add_argument("sets", nargs="+", metavar="LABEL=FOLDER", help="seed sets (train.py --seeds) to plot")
+    p.add_argument("sets", nargs="+", metavar="LABEL=FOLDER", help="seed sets (train.py --seeds) or run folders "
+                   "to plot; the first one's validation roads and env settings give the reference laws' lines")
     p.add_argument("--out", required=True, help="the PNG to write")
     p.add_argument("--table", help="also write the Markdown table of best validation returns here")
-    args = p.parse_args(argv)
+    argv_used = list(sys.argv[1:] if argv is None else argv)
+    args = p.parse_args(argv_used)
     sets = {}
     for item in args.sets:
         label, sep, folder = item.partition("=")
@@ -130,8 +140,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         refs = reference_returns(next(iter(sets.values())))
         plot_learning_curves(sets, Path(args.out), refs)
-        if args.table:
-            Path(args.table).write_text(curve_table(sets, refs))
+        if args.table:  # stamped as README's measured tables are (tests/test_readme.py)
+            command = shlex.join([".venv/bin/python", "-m", "agents.learning_curves", *argv_used])
+            stamp = f"_Made by `{command}` on {dt.date.today().isoformat()}_\n\n"
+            Path(args.table).write_text(stamp + curve_table(sets, refs))
     except ValueError as exc:
         p.error(str(exc))
     print(f"learning curves of {', '.join(sets)} → {args.out}")

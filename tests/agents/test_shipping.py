@@ -75,8 +75,20 @@ def test_the_learning_curves_of_a_seed_set(seed_set, tmp_path):
     assert (tmp_path / "c.png").stat().st_size > 10_000
     table = curve_table({"dagger": seed_set}, refs)
     assert "| dagger | MRQuarterCarPreview-v0 | 2 |" in table and "hybrid (tuned) -40" in table
-    with pytest.raises(ValueError, match="not a seed set"):
+    with pytest.raises(ValueError, match="neither a seed set"):
         seed_set_curve(tmp_path)
+    # one run folder is a set of one; the CLI's table is stamped with its own command
+    one = seed_set / "seed_1"
+    steps, returns = seed_set_curve(one)
+    assert steps.tolist() == [150, 300] and returns.shape == (1, 2)
+    res = run("-m", "agents.learning_curves", f"set={seed_set}", f"one={one}", "--out", str(tmp_path / "d.png"),
+              "--table", str(tmp_path / "t.md"), script=None)
+    assert res.returncode == 0, res.stderr
+    lines = (tmp_path / "t.md").read_text().splitlines()
+    assert lines[0].startswith("_Made by `.venv/bin/python -m agents.learning_curves set=") and lines[0].endswith("_")
+    best = json.loads((one / "run_info.json").read_text())["best_validation_return"]
+    assert any(line.startswith("| one | MRQuarterCarPreview-v0 | 1 |") and f"**{best:.0f} ± 0**" in line
+               for line in lines)
 
 
 def _rows(policy, values, train_seeds=None):
