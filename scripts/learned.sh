@@ -2,10 +2,10 @@
 # The learned-controller study (run by scripts/run.sh; alone: bash scripts/learned.sh after bash scripts/setup.sh).
 # Five training seeds each of PPO on MRQuarterCar-v0 (sensors only) and of DAgger on the preview MPC on
 # MRQuarterCarPreview-v0 and -v1 (sensors + 25 road heights ahead); benchmarked with the classic
-# laws on the evaluation suite (out/learned/ with the oracle, out/learned_v1/) and on roads the suite never
+# laws and the oracle on the evaluation suite (out/learned/, out/learned_v1/) and on roads the suite never
 # shows (out/learned_unseen/); the best seed of each shipped to models/ (python -m agents.shipping). About
-# 100 min on a 2-core machine (PPO 5 × 2 min, DAgger 2 × 5 × 5.5 min, the benchmarks the rest, the
-# oracle's 15 of them until it is cached). --quick: tiny budgets, for a look (it does not ship models).
+# 110 min on a 2-core machine (PPO 5 × 2 min, DAgger 2 × 5 × 5.5 min, the benchmarks the rest, the
+# oracle of each car ~10-15 of them until it is cached). --quick: tiny budgets, for a look (it does not ship models).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
@@ -36,8 +36,8 @@ $PY train.py --algo dagger --env-id MRQuarterCarPreview-v1 --seeds "${SEEDS[@]}"
 # PPO on v1 (sensors only) comes from the main job (scripts/run.sh) when it has run
 PPO_V1=()
 [ -d runs/ppo_v1_seed0 ] && PPO_V1=(runs/ppo_v1_seed0)
-$PY evaluate.py --model v1 --policies "${LAWS[@]}" "${PPO_V1[@]}" runs/dagger_preview_v1_seeds \
-  --out out/learned_v1 --force --no-progress
+$PY evaluate.py --model v1 --policies "${LAWS[@]}" "${PPO_V1[@]}" runs/dagger_preview_v1_seeds oracle \
+  --out out/learned_v1 --force --no-progress --workers 2
 if [ "$QUICK" = 0 ]; then
   $PY -m agents.shipping runs/dagger_preview_v1_seeds --name dagger_MRQuarterCarPreview-v1 \
     --metrics out/learned_v1/metrics.json --force

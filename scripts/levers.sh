@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# The levers of README "Learned controllers", sensors only (MRQuarterCar-v0): each variant of PPO (and the
+# other algorithms) trained over seeds 0-2 (one seed for the off-policy algorithms and DAgger), then their
+# validation returns beside PPO's five seeds in one table (docs/results/learned_levers.md) and figure,
+# and the residual search on top of the hybrid law (docs/results/residual_search.md). After
+# bash scripts/setup.sh, and scripts/learned.sh for runs/ppo_seeds; about 75 min on a 2-core machine.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=.venv/bin/python
+train() { $PY train.py --no-progress --force "$@"; }
+train --algo ppo --config configs/ablations/ppo_gamma0.99.yml --seeds 0 1 2 --run-dir runs/ppo_gamma099
+train --algo ppo --config configs/ablations/ppo_full_state.yml --seeds 0 1 2 --run-dir runs/ppo_full_state
+train --algo ppo --config configs/ablations/ppo_frame_stack4.yml --seeds 0 1 2 --run-dir runs/ppo_frame_stack4
+train --algo ppo --config configs/ablations/ppo_sensor_noise.yml --seeds 0 1 2 --run-dir runs/ppo_sensor_noise
+train --algo ppo --env-id MRQuarterCarPreview-v0 --seeds 0 1 2 --run-dir runs/ppo_preview_seeds
+train --algo tqc --seed 0 --run-dir runs/tqc_seed0
+train --algo crossq --seed 0 --run-dir runs/crossq_seed0
+train --algo dagger --seed 0 --run-dir runs/dagger_sensors_seed0
+$PY -m agents.learning_curves "PPO (configs/ppo.yml)=runs/ppo_seeds" "PPO, gamma 0.99=runs/ppo_gamma099" \
+  "PPO, full state observed=runs/ppo_full_state" "PPO, last 4 observations=runs/ppo_frame_stack4" \
+  "PPO, 5 % sensor noise (validated with it)=runs/ppo_sensor_noise" \
+  "PPO with 25-step preview=runs/ppo_preview_seeds" "TQC=runs/tqc_seed0" "CrossQ=runs/crossq_seed0" \
+  "DAgger on the preview MPC, sensors only=runs/dagger_sensors_seed0" \
+  --out docs/results/learned_levers.png --table docs/results/learned_levers.md
+$PY benchmarks/residual_search.py --out docs/results/residual_search.md
+$PY scripts/results.py splice
