@@ -82,12 +82,14 @@ def plot_learning_curves(sets: Mapping[str, Path], path: Path, references: Mappi
 
     if references is None:
         references = reference_returns(next(iter(sets.values())))
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    crowded = len(sets) > 3  # many curves: the legend goes beside the axes, not over the curves
+    fig, ax = plt.subplots(figsize=(11.5, 5.0) if crowded else (7.5, 4.5))
     for label, folder in sets.items():
         steps, returns = seed_set_curve(Path(folder))
         mean = returns.mean(axis=0)
         half = np.array([_ci95(returns[:, j]) for j in range(returns.shape[1])])
-        line, = ax.plot(steps, mean, marker="o", ms=3, label=f"{label} ({len(returns)} seeds)")
+        seeds = f"{len(returns)} seed{'s' if len(returns) > 1 else ''}"
+        line, = ax.plot(steps, mean, marker="o", ms=3, label=f"{label} ({seeds})")
         ax.fill_between(steps, mean - half, mean + half, color=line.get_color(), alpha=0.25)
     for (name, text), style in zip(REFERENCES, (":", "--", "-."), strict=True):
         if name in references:
@@ -97,7 +99,10 @@ def plot_learning_curves(sets: Mapping[str, Path], path: Path, references: Mappi
     ax.set_ylabel("mean validation return (16 roads)")
     ax.set_title(title)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="lower right")
+    if crowded:
+        ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    else:
+        ax.legend(fontsize=8, loc="lower right")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -105,7 +110,8 @@ def plot_learning_curves(sets: Mapping[str, Path], path: Path, references: Mappi
 
 def curve_table(sets: Mapping[str, Path], references: Mapping[str, float]) -> str:
     """Markdown: per seed set (or single run), its best validation return per seed (run_info) and their
-    mean ± 95 % interval, the steps and wall time, and the change against the hybrid law on the same roads."""
+    mean ± 95 % interval (none for one seed), the steps and wall time, and the change against the hybrid
+    law on the same roads."""
     lines = ["| seed set | task | seeds | steps per seed | wall time per seed | best validation return, mean ± 95 % "
              "| per seed | vs hybrid |", "|---|---|---|---|---|---|---|---|"]
     for label, folder in sets.items():
@@ -114,8 +120,8 @@ def curve_table(sets: Mapping[str, Path], references: Mapping[str, float]) -> st
         hybrid = references["hybrid"]
         steps = np.mean([i["num_timesteps"] for i in infos])
         lines.append(f"| {label} | {infos[0].get('env_id')} | {len(best)} | {steps:.3g} "
-                     f"| {np.mean([i['wall_seconds'] for i in infos]) / 60:.1f} min | **{best.mean():.0f} ± "
-                     f"{_ci95(best):.0f}** | {' / '.join(f'{b:.0f}' for b in best)} | "
+                     f"| {np.mean([i['wall_seconds'] for i in infos]) / 60:.1f} min | **{best.mean():.0f}"
+                     f"{f' ± {_ci95(best):.0f}' if len(best) > 1 else ''}** | {' / '.join(f'{b:.0f}' for b in best)} | "
                      f"{100 * (best.mean() - hybrid) / abs(hybrid):+.1f} % |")
     refs = ", ".join(f"{text} {references[name]:.0f}" for name, text in REFERENCES if name in references)
     return "\n".join(lines) + f"\n\nOn the same validation roads: {refs}.\n"

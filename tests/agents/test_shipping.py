@@ -87,7 +87,7 @@ def test_the_learning_curves_of_a_seed_set(seed_set, tmp_path):
     lines = (tmp_path / "t.md").read_text().splitlines()
     assert lines[0].startswith("_Made by `.venv/bin/python -m agents.learning_curves set=") and lines[0].endswith("_")
     best = json.loads((one / "run_info.json").read_text())["best_validation_return"]
-    assert any(line.startswith("| one | MRQuarterCarPreview-v0 | 1 |") and f"**{best:.0f} ± 0**" in line
+    assert any(line.startswith("| one | MRQuarterCarPreview-v0 | 1 |") and f"**{best:.0f}** |" in line
                for line in lines)
 
 
