@@ -20,10 +20,17 @@ from .baselines import baseline_names, env_config_for, make_controller
 from .report import ORACLE
 from .suite import EvaluationError
 
+# A run's model files, best first: SB3 zips, or a residual search's numpy models (``agents.residual``).
+MODEL_FILES = ("best_model.zip", "final_model.zip", "best_model.npz", "final_model.npz")
+
+
+def has_model(run: Path) -> bool:
+    return any((run / n).exists() for n in MODEL_FILES)
+
 
 class TrainedPolicy:
-    """An SB3 model from a run folder (best_model.zip, else final_model.zip) with its VecNormalize
-    observation statistics, behind the same ``predict`` as the baselines. A run trained with
+    """A trained model from a run folder (best_model.zip, else final_model.zip; a residual search's
+    .npz) with its VecNormalize observation statistics, behind the same ``predict`` as the baselines. A run trained with
     ``frame_stack: k`` acts on its last k normalised observations, stacked as SB3's ``VecFrameStack``
     stacks them (zeros before the first); :meth:`begin_episodes` (``rollout.run_episodes`` calls it)
     clears the stack for new episodes, as does a change of batch size."""
@@ -40,9 +47,9 @@ class TrainedPolicy:
             algo = info["algo"]
         except (OSError, ValueError, KeyError) as exc:
             raise EvaluationError(f"{run_dir}: not a run folder (run_info.json unreadable: {exc})") from None
-        model_path = next((run_dir / n for n in ("best_model.zip", "final_model.zip") if (run_dir / n).exists()), None)
+        model_path = next((run_dir / n for n in MODEL_FILES if (run_dir / n).exists()), None)
         if model_path is None:
-            raise EvaluationError(f"{run_dir}: no best_model.zip or final_model.zip")
+            raise EvaluationError(f"{run_dir}: no trained model ({', '.join(MODEL_FILES)})")
         if algo not in ALGOS:
             raise EvaluationError(f"{info_path}: unknown algo {algo!r} (one of {', '.join(ALGOS)})")
         try:
@@ -142,7 +149,7 @@ def _seed_set(folder: Path, obs_dim: int) -> tuple[str, SeedSet] | None:
     members = []
     for seed in manifest["seeds"]:
         run = member_dir(folder, int(seed))
-        if not any((run / n).exists() for n in ("best_model.zip", "final_model.zip")):
+        if not has_model(run):
             raise EvaluationError(f"seed set {folder}: seed {seed} has no trained model in {run}")
         members.append((int(seed), TrainedPolicy(run, obs_dim)))
     return f"{manifest['algo']}:{folder.name}", SeedSet(tuple(members))
@@ -153,7 +160,7 @@ def newest_runs(root: Path = Path("runs")) -> list[Path]:
     best: dict[str, tuple[float, Path]] = {}
     for info in root.glob("*/run_info.json"):
         run = info.parent
-        if not any((run / n).exists() for n in ("best_model.zip", "final_model.zip")):
+        if not has_model(run):
             continue
         try:
             algo = json.loads(info.read_text())["algo"]

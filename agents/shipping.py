@@ -27,6 +27,7 @@ from .training import BEST_NORMALIZE, ENV_ID, VALIDATION_SEED, _algo_class
 
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 FILES = ("best_model.zip", BEST_NORMALIZE, "config.yml", "run_info.json")
+RESIDUAL_FILES = ("best_model.npz", "config.yml", "run_info.json")  # agents.residual: no VecNormalize
 
 
 class ShippingError(ValueError):
@@ -69,12 +70,14 @@ def ship(source: Path, name: str, models: Path = MODELS_DIR, force: bool = False
     """Copy the best model of ``source`` (a run or a seed set) to ``models/<name>``; ``suite``: the
     benchmark's figures for it (mean ISO return, gap closed) to record beside the validation return."""
     run = best_member(Path(source))
-    missing = [f for f in FILES if not (run / f).exists()]
+    info = json.loads((run / "run_info.json").read_text())
+    residual = info.get("algo") == "residual"  # a numpy model that standardises its input itself
+    files = RESIDUAL_FILES if residual else FILES
+    missing = [f for f in files if not (run / f).exists()]
     if missing:
         raise ShippingError(f"{run}: cannot ship without {', '.join(missing)} (runs trained before "
                             f"best_vecnormalize.pkl was saved must be trained again)")
-    info = json.loads((run / "run_info.json").read_text())
-    if not info.get("hyperparameters", {}).get("normalize"):
+    if not residual and not info.get("hyperparameters", {}).get("normalize"):
         raise ShippingError(f"{run}: a run without observation normalisation is not shipped (none is trained so)")
     dest = models / name
     if dest.exists() and not force:
@@ -82,12 +85,15 @@ def ship(source: Path, name: str, models: Path = MODELS_DIR, force: bool = False
     models.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{name}-", dir=models))
     try:
-        model = _algo_class(info["algo"]).load(run / "best_model.zip", device="cpu")
-        for holder in (model.policy, getattr(model.policy, "actor", None), getattr(model.policy, "critic", None)):
-            if holder is not None and hasattr(holder, "optimizer"):  # a fresh one: no moment estimates
-                holder.optimizer = type(holder.optimizer)(holder.parameters(), **holder.optimizer.defaults)
-        model.save(tmp / "best_model.zip")
-        for f in FILES[1:]:
+        if residual:
+            shutil.copyfile(run / files[0], tmp / files[0])
+        else:
+            model = _algo_class(info["algo"]).load(run / "best_model.zip", device="cpu")
+            for holder in (model.policy, getattr(model.policy, "actor", None), getattr(model.policy, "critic", None)):
+                if holder is not None and hasattr(holder, "optimizer"):  # a fresh one: no moment estimates
+                    holder.optimizer = type(holder.optimizer)(holder.parameters(), **holder.optimizer.defaults)
+            model.save(tmp / "best_model.zip")
+        for f in files[1:]:
             shutil.copyfile(run / f, tmp / f)
         measured = validation_return(tmp)
         recorded = float(info["best_validation_return"])

@@ -56,8 +56,8 @@ def _check(args: argparse.Namespace) -> str | None:
         return "--seeds cannot be combined with --resume (resume each seed's folder on its own)"
     if args.env_id != ENV_ID and args.sweep:
         return f"--env-id {args.env_id}: sweeps train on {ENV_ID} only (so far)"
-    if args.algo == "dagger" and args.sweep:
-        return "--sweep tunes ppo or sac; dagger has no search space"
+    if args.algo in ("dagger", "residual") and args.sweep:
+        return f"--sweep tunes ppo or sac; {args.algo} has no search space"
     if args.workers < 1:
         return f"--workers must be positive, got {args.workers}"
     if args.workers > 1 and not args.seeds:

@@ -37,7 +37,8 @@ ENV_IDS = tuple(TASKS)  # the tasks a config file may have a section for
 # tqc, crossq: sb3-contrib's off-policy algorithms (TQC: distributional critics with the top quantiles
 # dropped; CrossQ: batch-normalised critics without target networks). dagger: imitation of the preview
 # MPC (``imitation``), a PPO policy.
-ALGOS = ("ppo", "sac", "tqc", "crossq", "dagger")
+# residual: a network added to a tuned classic law's command, searched by CMA-ES (``residual``).
+ALGOS = ("ppo", "sac", "tqc", "crossq", "dagger", "residual")
 PROJECT_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "env_config", "eval_freq", "eval_episodes",
                 "checkpoint_freq", "action_low", "frame_stack"}
 # Validation roads: training-sampler roads drawn with this seed. The evaluation suite uses independent
@@ -61,8 +62,10 @@ def _algo_class(algo: str):
 
     if algo not in ALGOS:
         raise ConfigError(f"unknown algorithm {algo!r}; choose one of {', '.join(ALGOS)}")
-    # DAgger fits a PPO policy: PPO's loaders load it
-    return {"ppo": PPO, "sac": SAC, "tqc": TQC, "crossq": CrossQ, "dagger": PPO}[algo]
+    from .residual import ResidualModel
+
+    # DAgger fits a PPO policy: PPO's loaders load it; a residual search saves a numpy model of its own
+    return {"ppo": PPO, "sac": SAC, "tqc": TQC, "crossq": CrossQ, "dagger": PPO, "residual": ResidualModel}[algo]
 
 
 def default_config_path(algo: str) -> Path:
@@ -100,6 +103,11 @@ def check_hyperparameters(algo: str, hp: Mapping[str, Any], source: str, env_id:
 
         check_dagger(hp, source)
         allowed = set(DAGGER_KEYS)
+    elif algo == "residual":
+        from .residual import RESIDUAL_KEYS, check_residual
+
+        check_residual(hp, source)
+        allowed = set(RESIDUAL_KEYS)
     else:
         allowed = set(inspect.signature(_algo_class(algo).__init__).parameters) - {
             "self", "env", "verbose", "seed", "device", "tensorboard_log", "_init_setup_model"}
@@ -545,11 +553,13 @@ def train(
     torch.set_num_threads(1)  # 2 cores: one for torch, one for the env's physics kernel
     setup = setup_run(algo, config_path=config_path, timesteps=timesteps, seed=seed, n_envs=n_envs, run_dir=run_dir,
                       resume=resume, force=force, hyperparameters=hyperparameters, env_id=env_id)
-    if algo == "dagger":
+    if algo in ("dagger", "residual"):  # trained by their own loops, not SB3's learn()
         from .imitation import run_dagger
+        from .residual import run_residual
 
         try:
-            summary = run_dagger(setup, log=print if progress_bar or verbose else None)
+            summary = (run_dagger if algo == "dagger" else run_residual)(
+                setup, log=print if progress_bar or verbose else None)
         except BaseException:
             if not setup.resume and not (setup.run / "best_model.zip").exists():
                 shutil.rmtree(setup.run, ignore_errors=True)  # nothing trained yet: leave no folder behind

@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # The levers of README "Learned controllers", sensors only (MRQuarterCar-v0): each variant of PPO (and the
 # other algorithms) trained over seeds 0-2 (one seed for the off-policy algorithms and DAgger), then their
-# validation returns beside PPO's five seeds in one table (docs/results/learned_levers.md) and figure,
-# and the residual search on top of the hybrid law (docs/results/residual_search.md). After
-# bash scripts/setup.sh, and scripts/learned.sh for runs/ppo_seeds; about 75 min on a 2-core machine.
+# validation returns beside PPO's five seeds in one table (docs/results/learned_levers.md) and figure.
+# After bash scripts/setup.sh, and scripts/learned.sh for runs/ppo_seeds; about 75 min on a 2-core machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
@@ -22,5 +21,4 @@ $PY -m agents.learning_curves "PPO (configs/ppo.yml)=runs/ppo_seeds" "PPO, gamma
   "PPO with 25-step preview=runs/ppo_preview_seeds" "TQC=runs/tqc_seed0" "CrossQ=runs/crossq_seed0" \
   "DAgger on the preview MPC, sensors only=runs/dagger_sensors_seed0" \
   --out docs/results/learned_levers.png --table docs/results/learned_levers.md
-$PY benchmarks/residual_search.py --out docs/results/residual_search.md
 $PY scripts/results.py splice

@@ -172,12 +172,13 @@ def _learned(out: Path, runs: Path) -> None:
     from agents.learning_curves import curve_table, plot_learning_curves, reference_returns
 
     docs = ROOT / "docs" / "results"
-    sets = {"PPO (sensors)": runs / "ppo_seeds", "DAgger on the preview MPC (sensors + preview)":
-            runs / "dagger_preview_seeds"}
+    sets = {"PPO (sensors)": runs / "ppo_seeds", "CMA-ES residual on the hybrid law (sensors)": runs / "residual_seeds",
+            "DAgger on the preview MPC (sensors + preview)": runs / "dagger_preview_seeds"}
     refs = reference_returns(sets["PPO (sensors)"])
     plot_learning_curves(sets, docs / "learning_curves.png", refs)
-    note = ("`train.py --algo ppo --seeds 0 1 2 3 4` and `train.py --algo dagger --env-id MRQuarterCarPreview-v0 "
-            "--seeds 0 1 2 3 4` (scripts/learned.sh); validation returns on the 16 validation roads")
+    note = ("`train.py --algo ppo|residual --seeds 0 1 2 3 4` and `train.py --algo dagger --env-id "
+            "MRQuarterCarPreview-v0 --seeds 0 1 2 3 4` (scripts/learned.sh); validation returns on the 16 validation "
+            "roads")
     v1 = {"DAgger on the preview MPC, v1": runs / "dagger_preview_v1_seeds"}
     (docs / "learned_training.md").write_text(_stamp(note + "; v1: `--env-id MRQuarterCarPreview-v1`")
                                               + "MRQuarterCar-v0's car:\n\n" + curve_table(sets, refs)
@@ -185,7 +186,9 @@ def _learned(out: Path, runs: Path) -> None:
                                               + curve_table(v1, reference_returns(v1[next(iter(v1))])))
     parts = [("The evaluation suite, MRQuarterCar-v0's car", "learned", "report_learned.md"),
              ("Roads the suite never shows (`configs/eval_unseen.yml`), v0's car", "learned_unseen", None),
-             ("The evaluation suite, MRQuarterCar-v1's car", "learned_v1", "report_learned_v1.md")]
+             ("The evaluation suite, MRQuarterCar-v1's car", "learned_v1", "report_learned_v1.md"),
+             ("Sensors only (no preview): the evaluation suite, v0's car", "learned_sensors", None),
+             ("Sensors only (no preview): roads the suite never shows, v0's car", "learned_sensors_unseen", None)]
     text = ""
     for title, folder, copy in parts:
         report = (out / folder / "report.md").read_text()
@@ -194,7 +197,8 @@ def _learned(out: Path, runs: Path) -> None:
         if copy:
             (ROOT / "docs" / "benchmark" / copy).write_text(report)
     note = ("`evaluate.py ... --out out/learned`, `evaluate.py --suite configs/eval_unseen.yml ... --out "
-            "out/learned_unseen` and `evaluate.py --model v1 ... --out out/learned_v1` (scripts/learned.sh)")
+            "out/learned_unseen`, `evaluate.py --model v1 ... --out out/learned_v1` and the same without the preview "
+            "learners, `--out out/learned_sensors` and `out/learned_sensors_unseen` (scripts/learned.sh)")
     (docs / "learned.md").write_text(_stamp(note) + text.rstrip("\n") + "\n")
 
 

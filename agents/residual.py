@@ -1,0 +1,202 @@
+"""A residual policy on top of a tuned classic law, searched by CMA-ES: ``train.py --algo residual``.
+
+v = clip(v_law(o) + w₂·tanh(W₁·ô + b₁) + b₂, 0, v_max): the law's command (the tuned hybrid
+skyhook–groundhook law by default, its parameters frozen into the model) plus a one-hidden-layer tanh
+network of the observation ô, standardised by its mean and spread under the law on 128 training roads
+(``NORMALISATION_SEED``). The weights are searched by CMA-ES (``cma``, Hansen's implementation) on the
+episode return itself — no value function, no discount, no gradient noise: each generation's candidates
+drive the same training-sampler roads (common random numbers; new roads every generation, from
+``imitation.round_seed``, far from the validation and tuning seeds), so their ranking is not the roads'.
+The search starts at a zero residual (the law itself, with random hidden features). Every ``eval_freq``
+env steps the search mean is validated on train.py's validation roads; the best one is kept.
+
+A run folder holds ``best_model.npz`` / ``final_model.npz`` (:class:`ResidualModel`: the weights, the
+standardisation, the law with its parameters), ``evaluations/evaluations.npz`` in SB3's layout,
+``config.yml`` and ``run_info.json``, so ``evaluate.py``, ``make_controller`` and ``agents.shipping`` load
+it like any run. Budget: ``n_timesteps`` env steps, in whole generations of population × roads episodes.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .training import VALIDATION_SEED, ConfigError, RunSetup, model_of, vector_env_class, write_record
+
+RESIDUAL_KEYS = {"n_timesteps", "policy", "population", "roads", "sigma", "law", "policy_kwargs", "eval_freq",
+                 "eval_episodes", "env_config", "normalize", "n_envs", "checkpoint_freq"}
+NORMALISATION_SEED = 555  # the roads the observation statistics come from (not a training, tuning or validation seed)
+MODEL_FILES = ("best_model.npz", "final_model.npz")
+
+
+def check_residual(hp: Mapping[str, Any], source: str) -> None:
+    """Raise :class:`ConfigError` naming ``source`` and the key for a bad residual section."""
+    from .baselines import baseline_names
+
+    for key in hp:
+        if key not in RESIDUAL_KEYS:
+            raise ConfigError(f"{source}: unknown key {key!r} for residual; known: {', '.join(sorted(RESIDUAL_KEYS))}")
+    for key in ("population", "roads"):
+        value = hp.get(key, 2)
+        if not (isinstance(value, int) and not isinstance(value, bool) and value >= 2):
+            raise ConfigError(f"{source}: {key} must be an integer ≥ 2, got {value!r}")
+    sigma = hp.get("sigma", 0.1)
+    if not (isinstance(sigma, (int, float)) and not isinstance(sigma, bool) and math.isfinite(sigma) and sigma > 0):
+        raise ConfigError(f"{source}: sigma must be a positive number (CMA-ES's initial step), got {sigma!r}")
+    law = hp.get("law", "hybrid")
+    if law not in baseline_names() or law == "passive":
+        raise ConfigError(f"{source}: law must be one of the MR baselines ({', '.join(baseline_names())}; not "
+                          f"passive), got {law!r}")
+    arch = dict(hp.get("policy_kwargs", {})).get("net_arch", [8])
+    if not (isinstance(arch, list) and len(arch) == 1 and isinstance(arch[0], int) and arch[0] >= 1):
+        raise ConfigError(f"{source}: policy_kwargs.net_arch must be one hidden layer, e.g. [8], got {arch!r}")
+    if hp.get("normalize", False) is not False:
+        raise ConfigError(f"{source}: normalize must be false for residual (the model standardises its input itself)")
+
+
+class ResidualModel:
+    """The residual policy: ``predict(obs (N, D))`` → volts (N, 1); :meth:`act` runs P weight vectors at
+    once on observations (P, R, D). ``theta`` holds W₁ (hidden × D, row-major), b₁, w₂, b₂."""
+
+    def __init__(self, law: str, law_values: Mapping[str, float], mean: np.ndarray, std: np.ndarray, hidden: int,
+                 v_max: float, theta: np.ndarray | None = None) -> None:
+        from gymnasium import spaces
+
+        from .baselines import make_controller
+
+        self.law_name, self.law_values = law, {k: float(v) for k, v in law_values.items()}
+        self.law = make_controller(law, v_max=v_max, tuned=False, **self.law_values)
+        self.mean, self.std = np.asarray(mean, dtype=np.float64), np.asarray(std, dtype=np.float64)
+        self.hidden, self.v_max, self.dim = int(hidden), float(v_max), len(self.mean)
+        self.size = self.hidden * self.dim + 2 * self.hidden + 1
+        self.theta = np.zeros(self.size) if theta is None else np.asarray(theta, dtype=np.float64)
+        if self.theta.shape != (self.size,):
+            raise ValueError(f"theta must hold {self.size} weights, got shape {self.theta.shape}")
+        self.observation_space = spaces.Box(-np.inf, np.inf, (self.dim,), np.float32)
+
+    def act(self, thetas: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        p, r, d = obs.shape
+        h, i = self.hidden, self.hidden * d
+        base = np.reshape(self.law.predict(obs.reshape(p * r, d))[0], (p, r))
+        w1, b1 = thetas[:, :i].reshape(p, h, d), thetas[:, i:i + h]
+        w2, b2 = thetas[:, i + h:i + 2 * h], thetas[:, -1]
+        x = np.clip((obs - self.mean) / self.std, -10.0, 10.0)  # as VecNormalize clips
+        hid = np.tanh(np.einsum("phd,prd->prh", w1, x) + b1[:, None, :])
+        return np.clip(base + np.einsum("ph,prh->pr", w2, hid) + b2[:, None], 0.0, self.v_max)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = np.asarray(observation, dtype=np.float64)
+        return self.act(self.theta[None], obs[None])[0][:, None].astype(np.float32), None
+
+    def with_theta(self, theta: np.ndarray) -> ResidualModel:
+        return ResidualModel(self.law_name, self.law_values, self.mean, self.std, self.hidden, self.v_max, theta)
+
+    def save(self, path: str | Path) -> None:
+        meta = {"law": self.law_name, "law_values": self.law_values, "hidden": self.hidden, "v_max": self.v_max}
+        with open(path, "wb") as fh:  # a file object: np.savez would append .npz to a temporary name
+            np.savez(fh, theta=self.theta, mean=self.mean, std=self.std, meta=np.array(json.dumps(meta)))
+
+    @classmethod
+    def load(cls, path: str | Path, device: str = "cpu") -> ResidualModel:
+        """``device`` is accepted for the SB3 loaders' signature (the model is numpy)."""
+        with np.load(path, allow_pickle=False) as data:
+            meta = json.loads(str(data["meta"]))
+            return cls(meta["law"], meta["law_values"], data["mean"], data["std"], meta["hidden"], meta["v_max"],
+                       data["theta"])
+
+
+def observation_statistics(law, cfg: Mapping[str, Any], env_id: str) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and spread of the observation under ``law`` on 128 training roads (``NORMALISATION_SEED``)."""
+    venv = vector_env_class(env_id)(128, config=dict(cfg))
+    try:
+        obs, _ = venv.reset(seed=NORMALISATION_SEED)
+        seen = []
+        for _ in range(venv.max_episode_steps):
+            seen.append(obs.copy())
+            obs, *_ = venv.step(np.reshape(law.predict(obs)[0], venv.action_space.shape).astype(np.float32))
+    finally:
+        venv.close()
+    x = np.concatenate(seen).astype(np.float64)
+    return x.mean(0), np.sqrt(x.var(0) + 1e-8)
+
+
+def run_residual(setup: RunSetup, log: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """Search a residual policy for a run set up by ``training.setup_run``; returns the run summary."""
+    import cma
+
+    from mr_suspension_env.config import episode_steps, merge_config
+    from mr_suspension_env.tasks import task_config
+
+    from .baselines import make_controller
+    from .imitation import round_seed
+    from .rollout import episode_returns
+    from .training import _atomic_save
+
+    if setup.resume:
+        raise ConfigError(f"--resume {setup.run}: residual searches are not resumable (run it again)")
+    hp, run = setup.hp, setup.run
+    cfg = merge_config(task_config(setup.env_id), hp.get("env_config", {}))
+    probe = vector_env_class(setup.env_id)(1, config=dict(cfg))
+    v_max = float(probe.single_action_space.high[0])  # the damper's range (Table 1's, or a fitted damper's)
+    probe.close()
+    population, roads = int(hp.get("population", 32)), int(hp.get("roads", 16))
+    steps = episode_steps(cfg)
+    per_generation = population * roads * steps
+    generations = max(1, math.ceil(int(hp["n_timesteps"]) / per_generation))
+    every = max(1, round(int(hp.get("eval_freq", 20 * per_generation)) / per_generation))
+    law = make_controller(hp.get("law", "hybrid"), v_max=v_max, model=model_of(setup.env_id))
+    hidden = int(dict(hp.get("policy_kwargs", {})).get("net_arch", [8])[0])
+    model = ResidualModel(law.name, law.values, *observation_statistics(law, cfg, setup.env_id), hidden, v_max)
+    write_record(setup)
+    rng = np.random.default_rng(setup.seed)
+    x0 = np.zeros(model.size)
+    x0[: hidden * model.dim] = rng.normal(0.0, 0.5, hidden * model.dim)  # features on, output off: the law
+    es = cma.CMAEvolutionStrategy(x0, float(hp.get("sigma", 0.1)),
+                                  {"popsize": population, "seed": setup.seed + 1, "verbose": -9})
+
+    def validate(theta: np.ndarray) -> np.ndarray:
+        return episode_returns(model.with_theta(theta), cfg, setup.eval_episodes, VALIDATION_SEED)
+
+    start = time.perf_counter()
+    results = [validate(x0)]
+    marks, best, best_theta = [0], float(np.mean(results[0])), x0.copy()
+    venv = vector_env_class(setup.env_id)(population * roads, config=dict(cfg))
+    try:
+        for g in range(1, generations + 1):
+            thetas = np.array(es.ask())
+            base = round_seed(setup.seed, g)
+            obs, _ = venv.reset(seed=[base + r for _ in range(population) for r in range(roads)])
+            total = np.zeros(population * roads)
+            for _ in range(steps):
+                act = model.act(thetas, obs.reshape(population, roads, -1))
+                obs, reward, *_ = venv.step(act.reshape(venv.action_space.shape).astype(np.float32))
+                total += reward
+            es.tell(list(thetas), list(-total.reshape(population, roads).mean(1)))
+            if g % every == 0 or g == generations:
+                returns = validate(es.mean)
+                results.append(returns)
+                marks.append(g * per_generation)
+                value = float(np.mean(returns))
+                if value > best:
+                    best, best_theta = value, es.mean.copy()
+                if log is not None:
+                    log(f"residual generation {g}/{generations}: validation return {value:.1f} (sigma {es.sigma:.3f})")
+    finally:
+        venv.close()
+    _atomic_save(model.with_theta(best_theta).save, run / "best_model.npz")
+    _atomic_save(model.with_theta(es.mean.copy()).save, run / "final_model.npz")
+    (run / "evaluations").mkdir(exist_ok=True)
+    np.savez(run / "evaluations" / "evaluations.npz", timesteps=np.array(marks), results=np.array(results),
+             ep_lengths=np.full((len(results), setup.eval_episodes), steps))
+    summary = json.loads((run / "run_info.json").read_text())
+    summary.update({"num_timesteps": generations * per_generation, "generations": generations,
+                    "wall_seconds": time.perf_counter() - start, "interrupted": False, "stopped_early": False,
+                    "best_validation_return": best, "law_validation_return": float(np.mean(results[0]))})
+    (run / "run_info.json").write_text(json.dumps(summary, indent=2))
+    return summary

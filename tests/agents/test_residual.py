@@ -1,0 +1,76 @@
+"""train.py --algo residual: a CMA-ES residual on top of a tuned law (agents.residual)."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[2]
+TINY = {"n_timesteps": 1800, "population": 4, "roads": 3, "eval_freq": 1200, "eval_episodes": 2,
+        "policy_kwargs": {"net_arch": [3]}, "env_config": {"episode_duration": 0.5}}
+
+
+def train_cli(*args):
+    return subprocess.run([sys.executable, str(ROOT / "train.py"), "--no-progress", *args], capture_output=True,
+                          text=True, timeout=600, cwd=ROOT)
+
+
+@pytest.fixture(scope="module")
+def residual_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("residual")
+    (tmp / "residual.yml").write_text(yaml.safe_dump({"MRQuarterCar-v0": TINY}))
+    res = train_cli("--algo", "residual", "--config", str(tmp / "residual.yml"), "--run-dir", str(tmp / "run"))
+    assert res.returncode == 0, res.stderr
+    return tmp / "run"
+
+
+def test_a_zero_residual_is_the_law_and_each_weight_vector_acts_on_its_own_rows():
+    from agents.baselines import make_controller
+    from agents.residual import ResidualModel
+
+    law = make_controller("hybrid")
+    model = ResidualModel("hybrid", law.values, np.zeros(6), np.ones(6), hidden=4, v_max=2.0)
+    rng = np.random.default_rng(3)
+    obs = rng.normal(0.0, [2.0, 0.01, 0.3, 0.1, 20.0, 0.5], size=(2, 5, 6))
+    theta = rng.normal(size=(2, model.size))
+    theta[0, 4 * 6 + 4:] = 0.0  # candidate 0: output weights and bias zero, hidden layer anything
+    act = model.act(theta, obs)
+    expected_law = np.reshape(law.predict(obs.reshape(10, 6))[0], (2, 5))
+    assert np.array_equal(act[0], expected_law[0])
+    assert not np.allclose(act[1], expected_law[1]) and np.all((act >= 0.0) & (act <= 2.0))
+    single, _ = model.with_theta(theta[1]).predict(obs[1])  # one vector as a controller: its row of the batch
+    assert single.shape == (5, 1) and np.allclose(single[:, 0], act[1], atol=1e-6)
+
+
+def test_a_residual_run_reproduces_its_validation_and_ships(residual_run, tmp_path):
+    from agents.baselines import make_controller
+    from agents.shipping import validation_return
+
+    info = json.loads((residual_run / "run_info.json").read_text())
+    assert info["algo"] == "residual" and info["generations"] == 3 and info["num_timesteps"] == 3 * 4 * 3 * 50
+    # validations at 0 (the law), after generations 2 and 3 (eval_freq rounds to 2 generations)
+    with np.load(residual_run / "evaluations" / "evaluations.npz") as data:
+        assert data["timesteps"].tolist() == [0, 1200, 1800] and data["results"].shape == (3, 2)
+        assert info["best_validation_return"] == pytest.approx(data["results"].mean(1).max())
+        assert info["law_validation_return"] == pytest.approx(data["results"][0].mean())
+    assert validation_return(residual_run) == pytest.approx(info["best_validation_return"], rel=1e-9)
+    # the law's tuned parameters are frozen into the model
+    c = make_controller(str(residual_run))
+    assert c.model.law_values == make_controller("hybrid").values
+    res = subprocess.run([sys.executable, "-m", "agents.shipping", str(residual_run), "--name", "res", "--models",
+                          str(tmp_path / "models")], capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert res.returncode == 0, res.stderr
+    assert sorted(p.name for p in (tmp_path / "models" / "res").iterdir()) == ["best_model.npz", "config.yml",
+                                                                                "run_info.json"]
+
+
+def test_bad_residual_configs_are_named(tmp_path):
+    for bad, word in (({"population": 1}, "population"), ({"sigma": 0}, "sigma"), ({"law": "passive"}, "law"),
+                      ({"policy_kwargs": {"net_arch": [4, 4]}}, "net_arch"), ({"gamma": 0.9}, "gamma")):
+        (tmp_path / "r.yml").write_text(yaml.safe_dump({"MRQuarterCar-v0": {**TINY, **bad}}))
+        res = train_cli("--algo", "residual", "--config", str(tmp_path / "r.yml"), "--run-dir", str(tmp_path / "x"))
+        assert res.returncode == 2 and word in res.stderr and not (tmp_path / "x").exists(), res.stderr
