@@ -30,8 +30,8 @@ def has_model(run: Path) -> bool:
 
 class TrainedPolicy:
     """A trained model from a run folder (best_model.zip, else final_model.zip; a residual search's
-    .npz) with its VecNormalize observation statistics, behind the same ``predict`` as the baselines. A run trained with
-    ``frame_stack: k`` acts on its last k normalised observations, stacked as SB3's ``VecFrameStack``
+    .npz) with its VecNormalize observation statistics, behind the same ``predict`` as the baselines.
+    A run trained with ``frame_stack: k`` acts on its last k normalised observations, stacked as SB3's ``VecFrameStack``
     stacks them (zeros before the first); :meth:`begin_episodes` (``rollout.run_episodes`` calls it)
     clears the stack for new episodes, as does a change of batch size."""
 

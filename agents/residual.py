@@ -32,7 +32,6 @@ from .training import VALIDATION_SEED, ConfigError, RunSetup, model_of, vector_e
 RESIDUAL_KEYS = {"n_timesteps", "policy", "population", "roads", "sigma", "law", "policy_kwargs", "eval_freq",
                  "eval_episodes", "env_config", "normalize", "n_envs", "checkpoint_freq"}
 NORMALISATION_SEED = 555  # the roads the observation statistics come from (not a training, tuning or validation seed)
-MODEL_FILES = ("best_model.npz", "final_model.npz")
 
 
 def check_residual(hp: Mapping[str, Any], source: str) -> None:
