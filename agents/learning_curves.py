@@ -86,6 +86,8 @@ def plot_learning_curves(sets: Mapping[str, Path], path: Path, references: Mappi
     fig, ax = plt.subplots(figsize=(11.5, 5.0) if crowded else (7.5, 4.5))
     for label, folder in sets.items():
         steps, returns = seed_set_curve(Path(folder))
+        keep = steps > 0  # a log axis has no 0 (the residual search validates its start, the law itself)
+        steps, returns = steps[keep], returns[:, keep]
         mean = returns.mean(axis=0)
         half = np.array([_ci95(returns[:, j]) for j in range(returns.shape[1])])
         seeds = f"{len(returns)} seed{'s' if len(returns) > 1 else ''}"
@@ -95,7 +97,8 @@ def plot_learning_curves(sets: Mapping[str, Path], path: Path, references: Mappi
         if name in references:
             ax.axhline(references[name], ls=style, color="k", lw=1, label=f"{text}: {references[name]:.0f}")
     ax.set_xscale("log")
-    ax.set_xlabel("env steps (PPO: steps trained; DAgger: steps labelled by the expert)")
+    ax.set_xlabel("env steps (PPO: steps trained; DAgger: steps labelled by the expert; residual: steps of all "
+                  "candidates)")
     ax.set_ylabel("mean validation return (16 roads)")
     ax.set_title(title)
     ax.grid(alpha=0.3)

@@ -5,7 +5,7 @@
 # benchmarked with the classic laws and the oracle on the evaluation suite (out/learned/, out/learned_v1/,
 # the sensors-only learners alone in out/learned_sensors/) and on roads the suite never shows
 # (out/learned_unseen/, out/learned_sensors_unseen/); the best seed of each shipped to models/ (python -m
-# agents.shipping). About 150 min on a 2-core machine (PPO 5 × 2 min, residual 5 × 7 min, DAgger 2 × 5 ×
+# agents.shipping). About 130 min on a 2-core machine (PPO 5 × 2 min, residual 5 × 2 min, DAgger 2 × 5 ×
 # 5.5 min, the benchmarks the rest, the oracle of each car ~10-15 of them until it is cached). --quick: tiny
 # budgets, for a look (it does not ship models).
 set -euo pipefail

@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # The main job: set up, reproduce the paper's section 4, train PPO and SAC with the default configs (and
 # PPO on MRQuarterCar-v1), and benchmark them against every baseline, the preview MPC and the oracle on
-# v0 and on v1; then the learned-controller study (scripts/learned.sh: PPO and DAgger over five seeds,
+# v0 and on v1; then the learned-controller study (scripts/learned.sh: PPO, the residual search and DAgger over five seeds,
 # shipped to models/). Outputs: out/paper/, runs/, out/benchmark/report.md, out/benchmark_v1/report.md,
 # out/learned/report.md, models/, and the README tables made from them (docs/results/, spliced into
 # README.md by scripts/results.py).
-#   bash scripts/run.sh           full budgets (about 150 minutes on a clean 2-core machine, set-up included;
+#   bash scripts/run.sh           full budgets (about 180 minutes on a clean 2-core machine, set-up included;
 #                                 the oracle rows take about 30 of them the first time, then come from the
-#                                 cache; the learned-controller study about 100)
+#                                 cache; the learned-controller study about 130)
 #   bash scripts/run.sh --quick   small training budgets (the benchmark rows as above), for a look
 set -euo pipefail
 cd "$(dirname "$0")/.."
