@@ -69,8 +69,14 @@ def test_a_residual_run_reproduces_its_validation_and_ships(residual_run, tmp_pa
 
 
 def test_bad_residual_configs_are_named(tmp_path):
+    from agents.training import ConfigError, check_hyperparameters
+
     for bad, word in (({"population": 1}, "population"), ({"sigma": 0}, "sigma"), ({"law": "passive"}, "law"),
-                      ({"policy_kwargs": {"net_arch": [4, 4]}}, "net_arch"), ({"gamma": 0.9}, "gamma")):
-        (tmp_path / "r.yml").write_text(yaml.safe_dump({"MRQuarterCar-v0": {**TINY, **bad}}))
-        res = train_cli("--algo", "residual", "--config", str(tmp_path / "r.yml"), "--run-dir", str(tmp_path / "x"))
-        assert res.returncode == 2 and word in res.stderr and not (tmp_path / "x").exists(), res.stderr
+                      ({"policy_kwargs": {"net_arch": [4, 4]}}, "net_arch"), ({"gamma": 0.9}, "gamma"),
+                      ({"normalize": True}, "normalize")):
+        with pytest.raises(ConfigError, match=word):
+            check_hyperparameters("residual", {**TINY, **bad}, "r.yml")
+    # and from the command line: one line naming the key, no run folder left behind
+    (tmp_path / "r.yml").write_text(yaml.safe_dump({"MRQuarterCar-v0": {**TINY, "roads": 1}}))
+    res = train_cli("--algo", "residual", "--config", str(tmp_path / "r.yml"), "--run-dir", str(tmp_path / "x"))
+    assert res.returncode == 2 and "roads" in res.stderr and not (tmp_path / "x").exists(), res.stderr

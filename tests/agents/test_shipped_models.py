@@ -11,10 +11,12 @@ SHIPPED = sorted(p.parent.name for p in MODELS.glob("*/run_info.json") if not p.
 
 
 def test_the_repository_ships_a_model_for_each_task_it_benchmarks_learning_on():
+    from agents.policies import has_model
+
     assert (MODELS / "README.md").is_file()
     for task in ("MRQuarterCar-v0", "MRQuarterCarPreview-v0", "MRQuarterCarPreview-v1"):
         link = MODELS / f"best_{task}"
-        assert link.is_symlink() and (link / "best_model.zip").is_file(), task
+        assert link.is_symlink() and has_model(link), task
         assert json.loads((link / "run_info.json").read_text())["env_id"] == task
     index = (MODELS / "README.md").read_text()
     assert all(f"| `{name}` |" in index for name in SHIPPED)

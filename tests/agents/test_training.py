@@ -19,9 +19,8 @@ def train_cli(*args, timeout=600):
                           text=True, timeout=timeout, cwd=ROOT)
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac", "tqc", "crossq"])
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_smoke_run_writes_a_loadable_model_and_the_run_record(algo, tmp_path):
-    from sb3_contrib import TQC, CrossQ
     from stable_baselines3 import PPO, SAC
 
     run = tmp_path / algo
@@ -33,14 +32,14 @@ def test_smoke_run_writes_a_loadable_model_and_the_run_record(algo, tmp_path):
     assert any((run / "tensorboard").rglob("events.out.tfevents.*"))
     info = json.loads((run / "run_info.json").read_text())
     assert info["seed"] == 0 and info["num_timesteps"] >= 300 and "stable_baselines3" in info["packages"]
-    model = {"ppo": PPO, "sac": SAC, "tqc": TQC, "crossq": CrossQ}[algo].load(run / "final_model.zip")
+    model = {"ppo": PPO, "sac": SAC}[algo].load(run / "final_model.zip")
     assert model.observation_space.shape == (6,)
 
 
 @pytest.mark.parametrize("algo", ["tqc", "crossq"])
 def test_the_contrib_algorithms_learn_from_their_shipped_configs(algo, tmp_path):
     """configs/tqc.yml and crossq.yml as shipped, with a budget past learning_starts: the critics and
-    the actor are updated (the smoke run above stops before the first update)."""
+    the actor are updated, and the run folder loads as the benchmark loads it."""
     from agents.policies import TrainedPolicy
     from agents.training import load_hyperparameters, train
 
