@@ -221,6 +221,9 @@ def test_the_discount_ablation_is_ppo_yml_with_another_gamma_and_preview_ppo_sha
     observability = load_hyperparameters("ppo", ROOT / "configs/ablations/ppo_full_state.yml")
     assert {k: v for k, v in observability.items() if shipped.get(k) != v} == {
         "env_config": {"observation": {"full_state": True}}}
+    rewards = load_hyperparameters("ppo", ROOT / "configs/ablations/ppo_obs_norm_only.yml")
+    assert {k: v for k, v in rewards.items() if shipped.get(k) != v} == {
+        "normalize": {"norm_obs": True, "norm_reward": False}}
     history = load_hyperparameters("ppo", ROOT / "configs/ablations/ppo_frame_stack4.yml")
     assert {k: v for k, v in history.items() if shipped.get(k) != v} == {"frame_stack": 4}
     noise = load_hyperparameters("ppo", ROOT / "configs/ablations/ppo_sensor_noise.yml")
