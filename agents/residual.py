@@ -141,32 +141,30 @@ def run_residual(setup: RunSetup, log: Callable[[str], None] | None = None) -> d
         raise ConfigError(f"--resume {setup.run}: residual searches are not resumable (run it again)")
     hp, run = setup.hp, setup.run
     cfg = merge_config(task_config(setup.env_id), hp.get("env_config", {}))
-    probe = vector_env_class(setup.env_id)(1, config=dict(cfg))
-    v_max = float(probe.single_action_space.high[0])  # the damper's range (Table 1's, or a fitted damper's)
-    probe.close()
     population, roads = int(hp.get("population", 32)), int(hp.get("roads", 16))
-    steps = episode_steps(cfg)
-    per_generation = population * roads * steps
-    generations = max(1, math.ceil(int(hp["n_timesteps"]) / per_generation))
-    every = max(1, round(int(hp.get("eval_freq", 20 * per_generation)) / per_generation))
-    law = make_controller(hp.get("law", "hybrid"), v_max=v_max, model=model_of(setup.env_id))
-    hidden = int(dict(hp.get("policy_kwargs", {})).get("net_arch", [8])[0])
-    model = ResidualModel(law.name, law.values, *observation_statistics(law, cfg, setup.env_id), hidden, v_max)
-    write_record(setup)
-    rng = np.random.default_rng(setup.seed)
-    x0 = np.zeros(model.size)
-    x0[: hidden * model.dim] = rng.normal(0.0, 0.5, hidden * model.dim)  # features on, output off: the law
-    es = cma.CMAEvolutionStrategy(x0, float(hp.get("sigma", 0.1)),
-                                  {"popsize": population, "seed": setup.seed + 1, "verbose": -9})
+    venv = vector_env_class(setup.env_id)(population * roads, config=dict(cfg))  # every candidate's cars at once
+    v_max = float(venv.single_action_space.high[0])  # the damper's range (Table 1's, or a fitted damper's)
+    try:  # the search's env is closed on every path
+        steps = episode_steps(cfg)
+        per_generation = population * roads * steps
+        generations = max(1, math.ceil(int(hp["n_timesteps"]) / per_generation))
+        every = max(1, round(int(hp.get("eval_freq", 20 * per_generation)) / per_generation))
+        law = make_controller(hp.get("law", "hybrid"), v_max=v_max, model=model_of(setup.env_id))
+        hidden = int(dict(hp.get("policy_kwargs", {})).get("net_arch", [8])[0])
+        model = ResidualModel(law.name, law.values, *observation_statistics(law, cfg, setup.env_id), hidden, v_max)
+        write_record(setup)
+        rng = np.random.default_rng(setup.seed)
+        x0 = np.zeros(model.size)
+        x0[: hidden * model.dim] = rng.normal(0.0, 0.5, hidden * model.dim)  # features on, output off: the law
+        es = cma.CMAEvolutionStrategy(x0, float(hp.get("sigma", 0.1)),
+                                      {"popsize": population, "seed": setup.seed + 1, "verbose": -9})
 
-    def validate(theta: np.ndarray) -> np.ndarray:
-        return episode_returns(model.with_theta(theta), cfg, setup.eval_episodes, VALIDATION_SEED)
+        def validate(theta: np.ndarray) -> np.ndarray:
+            return episode_returns(model.with_theta(theta), cfg, setup.eval_episodes, VALIDATION_SEED)
 
-    start = time.perf_counter()
-    results = [validate(x0)]
-    marks, best, best_theta = [0], float(np.mean(results[0])), x0.copy()
-    venv = vector_env_class(setup.env_id)(population * roads, config=dict(cfg))
-    try:
+        start = time.perf_counter()
+        results = [validate(x0)]
+        marks, best, best_theta = [0], float(np.mean(results[0])), x0.copy()
         for g in range(1, generations + 1):
             thetas = np.array(es.ask())
             base = round_seed(setup.seed, g)
