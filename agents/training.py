@@ -490,22 +490,64 @@ def make_eval_callback(setup: RunSetup, eval_env, after_eval: Callable[[int, flo
     return eval_cb
 
 
+def make_interrupt_callback():
+    """A callback that ends ``learn()`` at the next environment step after a Ctrl-C (SIGINT).
+
+    While it is installed (:meth:`install`, only from the main thread), the first SIGINT only sets a flag
+    and puts back the previous handler, so a second Ctrl-C interrupts at once. Why not the default
+    KeyboardInterrupt: Python raises it at whatever Python code runs next, and when that is a finaliser
+    run by the garbage collector (``ZipFile.__del__`` after a checkpoint, say) the exception is printed as
+    "ignored" and lost, and training goes on; a flag cannot be lost.
+    """
+    import signal
+    import threading
+
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class StopOnInterrupt(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.requested = False
+            self._previous = None
+
+        def _handler(self, signum, frame) -> None:
+            self.requested = True
+            signal.signal(signal.SIGINT, self._previous)
+
+        def install(self) -> None:
+            if threading.current_thread() is threading.main_thread():
+                self._previous = signal.signal(signal.SIGINT, self._handler)
+
+        def uninstall(self) -> None:
+            if self._previous is not None and signal.getsignal(signal.SIGINT) == self._handler:
+                signal.signal(signal.SIGINT, self._previous)
+
+        def _on_step(self) -> bool:
+            return not self.requested
+
+    return StopOnInterrupt()
+
+
 def learn(setup: RunSetup, model, eval_cb, progress_bar: bool = True) -> bool:
     """Phase 4: train to the budget with checkpoints and validation; returns whether Ctrl-C stopped it
     (the checkpoint is written either way)."""
     from stable_baselines3.common.callbacks import CallbackList
 
     checkpoint_cb, save_checkpoint = make_checkpoint_callback(setup.run, int(setup.hp.get("checkpoint_freq", 20000)))
+    stop_cb = make_interrupt_callback()
     remaining = int(setup.hp["n_timesteps"]) - model.num_timesteps
     interrupted = False
+    stop_cb.install()
     try:
         if remaining > 0:
-            model.learn(remaining, callback=CallbackList([checkpoint_cb, eval_cb]), progress_bar=progress_bar,
+            model.learn(remaining, callback=CallbackList([checkpoint_cb, eval_cb, stop_cb]), progress_bar=progress_bar,
                         reset_num_timesteps=not setup.resume, tb_log_name=setup.algo)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:  # a second Ctrl-C, or one outside the steps (in an update, say)
         interrupted = True
+    finally:
+        stop_cb.uninstall()
     save_checkpoint(model, setup.run)
-    return interrupted
+    return interrupted or stop_cb.requested
 
 
 def save_results(setup: RunSetup, model, eval_cb, train_env, eval_env, interrupted: bool,

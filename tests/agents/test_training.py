@@ -146,29 +146,58 @@ from agents import train_cli, training
 real = training._atomic_save
 pressed = []
 
+
+def nop():
+    pass
+
+
+class Finaliser:  # a SIGINT that Python handles inside a __del__, as the garbage collector runs them
+    def __del__(self):
+        os.kill(os.getpid(), signal.SIGINT)
+        nop()  # a Python call: the pending signal is handled here, inside the finaliser
+
+
 def atomic_save(save, path):  # the user presses Ctrl-C once, right after the first checkpoint
     real(save, path)
     if path.name == training.CHECKPOINT and not pressed:
         pressed.append(path)
-        os.kill(os.getpid(), signal.SIGINT)
+        if sys.argv[1] == "finaliser":
+            Finaliser()
+        else:
+            os.kill(os.getpid(), signal.SIGINT)
+
 
 training._atomic_save = atomic_save
-sys.exit(train_cli.main(sys.argv[1:]))
+sys.exit(train_cli.main(sys.argv[2:]))
 """
 
 
-def test_ctrl_c_saves_a_checkpoint_and_exits_130(tmp_path):
+@pytest.mark.parametrize("where", ["step", "finaliser"])
+def test_ctrl_c_saves_a_checkpoint_and_exits_130(tmp_path, where):
+    """Ctrl-C stops training at the next step, saves a checkpoint and exits 130; also when Python handles
+    the signal inside a finaliser, where a KeyboardInterrupt would be printed as ignored and lost (the
+    run then trained on to its budget: a test of this ran into its timeout once in a full-suite run)."""
     import yaml
 
     run = tmp_path / "run"
     (tmp_path / "ppo.yml").write_text(yaml.safe_dump({"MRQuarterCar-v0": _tiny_ppo(n_timesteps=10**7)}))
-    res = subprocess.run([sys.executable, "-c", CTRL_C, "--no-progress", "--algo", "ppo", "--config",
+    res = subprocess.run([sys.executable, "-c", CTRL_C, where, "--no-progress", "--algo", "ppo", "--config",
                           str(tmp_path / "ppo.yml"), "--run-dir", str(run)], capture_output=True, text=True,
                          timeout=120, cwd=ROOT)
     assert res.returncode == 130, res.stderr
     assert f"--resume {run}" in res.stderr and (run / "checkpoint.zip").exists()
     info = json.loads((run / "run_info.json").read_text())
-    assert info["interrupted"] is True and info["num_timesteps"] < 10**7
+    assert info["interrupted"] is True and info["num_timesteps"] < 10**4
+
+
+def test_training_leaves_the_ctrl_c_handler_as_it_found_it(tmp_path):
+    import signal
+
+    from agents.training import train
+
+    before = signal.getsignal(signal.SIGINT)
+    train("ppo", hyperparameters=_tiny_ppo(n_timesteps=128), run_dir=tmp_path / "run", progress_bar=False)
+    assert signal.getsignal(signal.SIGINT) is before
 
 
 def test_training_on_v1_records_its_env_id(tmp_path):
