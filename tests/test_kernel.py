@@ -188,3 +188,28 @@ def test_simd_and_one_car_paths_agree_to_rounding_over_a_long_rough_run():
         o1, _ = kernel.rollout(car.initial_state(0.0)[None, :], volts[i : i + 1], roads[i : i + 1], 0.005, m,
                                car.packed)
         _same_to_rounding(o1[0], out[i])
+
+
+def test_copied_parameters_and_strided_commands_reuse_the_compiled_kernel():
+    """numba compiles once per argument type: a writable copy of the parameters (a deep-copied env) or a
+    strided command array must reach the kernel as the usual types, not cost a fresh compile."""
+    import copy
+
+    import gymnasium as gym
+
+    car = QuarterCar()
+    road = np.zeros((1, 2 * 2 * 3 + 1))
+    kernel.rollout(car.initial_state(0.0)[None], np.zeros((1, 3)), road, 0.005, 2, car.packed)
+    known = set(one_car.rollout_serial.signatures)
+    strided = np.zeros((1, 6))[:, ::2]
+    kernel.rollout(car.initial_state(0.0)[None], strided, road, 0.005, 2, car.packed.copy())
+    env = gym.make("MRQuarterCar-v0")
+    env.reset(seed=0)
+    twin = copy.deepcopy(env)
+    twin.step(twin.action_space.sample())
+    assert set(one_car.rollout_serial.signatures) == known
+    env.close()
+    twin.close()
+    p = car.packed.copy()
+    assert not kernel.layout.one_signature(p, read_only=True).flags.writeable and p.flags.writeable  # a copy
+    assert kernel.layout.one_signature(car.packed, read_only=True) is car.packed  # already right: as is

@@ -41,7 +41,10 @@ def _map_z(W, c, ds, kpos, wpos):
     W[_ZS, c], W[_DS, c], W[_RARE, c] = zs, ds, 1.0 if rare else 0.0
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+# fix_z and _redo_split are called, not inlined: both run once per stage or substep of a whole block
+# (the call costs nothing there), and inlined at their five call sites they made the block path take
+# ~55 s to compile instead of ~20 s; same arithmetic, same bits.
+@njit(cache=True, error_model="numpy")
 def fix_z(W, lanes, nb, p):
     """The cars whose stage z is against its stroke (z·ds < 0): gathered into the first columns of rows
     _G*, mapped there in one loop (SIMD) when β > γ, and written back; for β ≤ γ by ``bouc_wen_z`` one
@@ -90,7 +93,7 @@ def _middle_stage(W, nb, h2, h_next, kpos, wpos, q, mr):
             _map_z(W, c, h_next * r, kpos, wpos)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _redo_split(W, nb, i0, road, offsets, b, h, mr, q, p):
     """The block's cars whose substep just taken crossed a kink (``one_car.split_point``), redone one at a
     time in two pieces from its start (rows _X0 on), as the one-car path does."""

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 # Layout of the packed parameter vector (see ``quarter_car.QuarterCar.packed``).
 P_MB, P_MW, P_KS, P_KT, P_KIND, P_C, P_C0A, P_C0B, P_K0, P_C1A, P_C1B, P_K1 = range(12)
 P_ALA, P_ALB, P_A, P_SIGMA = range(12, 16)
@@ -40,3 +42,14 @@ def pack_stroke_map(p, A: float, beta: float, gamma: float) -> None:
     if b_neg != 0.0:
         p[P_KNEG], p[P_WNEG] = math.sqrt(A / abs(b_neg)), math.sqrt(A * abs(b_neg))
     p[P_BNEG_KIND] = math.copysign(1.0, b_neg) if b_neg != 0.0 else 0.0
+
+
+def one_signature(a: np.ndarray, read_only: bool) -> np.ndarray:
+    """``a`` as the kernels are compiled for it: C-contiguous and read-only (parameters) or writable
+    (commands). numba compiles a function once per argument type, and a writable copy of the parameters
+    (a deep-copied env) or a strided command array each cost a fresh compile of ~10–60 s otherwise."""
+    if a.flags.c_contiguous and a.flags.writeable != read_only:
+        return a
+    a = np.array(a, order="C")
+    a.flags.writeable = not read_only
+    return a

@@ -45,6 +45,14 @@ def substep(xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1, v, rm, r1_road, h, e_hal
     return xb, vb, xw, vw, y, z, u_end, ab, aw, yd, r, fd
 
 
+@njit(cache=True, error_model="numpy")
+def called_substep(xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1, v, rm, r1_road, h, e_half, mr, q, p):
+    """:func:`substep` as a called function, for the rare paths that take two of them (:func:`two_pieces`):
+    inlined there, numba took 50 s to compile the split path alone (5 s this way). Same arithmetic, same
+    bits."""
+    return substep(xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1, v, rm, r1_road, h, e_half, mr, q, p)
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def split_point(start, xr0, vr0, end_xb, end_xw, end_vw, end_r, xr1, vr1, q) -> float:
     """Where a substep from ``start`` crosses a kink of the model, as a fraction of it, or 2.0 if it
@@ -81,12 +89,12 @@ def two_pieces(start, t, v, xr0, xrm, xr1, h, mr, q, p):
     inv_h = 1.0 / h
     sigma = p[P_SIGMA]
     h1 = t * h
-    r = substep(xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1, v,
+    r = called_substep(xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1, v,
                 (xr0 + 0.5 * t * (b + 0.5 * t * a), (b + t * a) * inv_h),
                 (xr0 + t * (b + t * a), (b + 2.0 * t * a) * inv_h), h1, math.exp(-sigma * 0.5 * h1), mr, q, p)
     h2 = h - h1
     tm = 0.5 * (1.0 + t)
-    return r, substep(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10], v,
+    return r, called_substep(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10], v,
                       (xr0 + tm * (b + tm * a), (b + 2.0 * tm * a) * inv_h), (xr1, (b + 2.0 * a) * inv_h), h2,
                       math.exp(-sigma * 0.5 * h2), mr, q, p)
 

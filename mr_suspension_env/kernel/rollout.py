@@ -8,7 +8,7 @@ import numpy as np
 from numba import njit
 
 from .blocks import rollout_parallel
-from .layout import KIND_MR, N_OUT, P_KIND
+from .layout import KIND_MR, N_OUT, P_KIND, one_signature
 from .one_car import rollout_serial
 from .rates import coefficients, hoisted, rates, record, road_rates
 
@@ -47,6 +47,7 @@ def rollout(
     if out is None:
         out = np.empty((n, k, N_OUT))
     bad = np.empty(n, dtype=np.int64)
+    volts, road = one_signature(volts, read_only=False), one_signature(road, read_only=False)
     step_unchecked(states, volts, road, offsets, h, m, params, out, bad)
     return out, bad
 
@@ -54,6 +55,8 @@ def rollout(
 def step_unchecked(states, volts, road, offsets, h, m, params, out, bad) -> None:
     """:func:`rollout` without argument checks or allocation."""
     n = states.shape[0]
+    if params.flags.writeable:  # a deep-copied env's: see layout.one_signature
+        params = one_signature(params, read_only=True)
     if n >= PARALLEL_MIN_CARS:
         n_blocks = max(numba.get_num_threads(), -(-n // BLOCK_CARS))
         rollout_parallel(states, volts, road, offsets, float(h), int(m), params, out, bad, n_blocks)

@@ -30,7 +30,7 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from ..kernel.layout import KIND_MR, P_FSTATIC, P_KIND, P_LIFTOFF, P_SIGMA, P_STROKE, P_ZSPLIT
+from ..kernel.layout import KIND_MR, P_FSTATIC, P_KIND, P_LIFTOFF, P_SIGMA, P_STROKE, P_ZSPLIT, one_signature
 from ..kernel.rates import coefficients, contact, hoisted, road_quadratic, road_rates, suspension_forces
 from ..kernel.stroke_map import bouc_wen_z
 
@@ -297,6 +297,7 @@ def rollout_parallel(states, volts, road, offsets, h, m, g, inv_inertia, p, out,
 def rollout(states, volts, road, offsets, h, m, g, inv_inertia, p, out, bad) -> bool:
     """Advance every car (module docstring); ``bad`` (cars, int64) gets each car's first non-finite
     interval or −1. Returns whether any car diverged."""
+    volts, p = one_signature(volts, read_only=False), one_signature(p, read_only=True)
     if states.shape[0] >= PARALLEL_MIN_CARS:
         rollout_parallel(states, volts, road, offsets, float(h), int(m), g, inv_inertia, p, out, bad,
                          min(states.shape[0], 4 * numba.get_num_threads()))
