@@ -90,13 +90,13 @@ def two_pieces(start, t, v, xr0, xrm, xr1, h, mr, q, p):
     sigma = p[P_SIGMA]
     h1 = t * h
     r = called_substep(xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1, v,
-                (xr0 + 0.5 * t * (b + 0.5 * t * a), (b + t * a) * inv_h),
-                (xr0 + t * (b + t * a), (b + 2.0 * t * a) * inv_h), h1, math.exp(-sigma * 0.5 * h1), mr, q, p)
+                       (xr0 + 0.5 * t * (b + 0.5 * t * a), (b + t * a) * inv_h),
+                       (xr0 + t * (b + t * a), (b + 2.0 * t * a) * inv_h), h1, math.exp(-sigma * 0.5 * h1), mr, q, p)
     h2 = h - h1
     tm = 0.5 * (1.0 + t)
     return r, called_substep(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10], v,
-                      (xr0 + tm * (b + tm * a), (b + 2.0 * tm * a) * inv_h), (xr1, (b + 2.0 * a) * inv_h), h2,
-                      math.exp(-sigma * 0.5 * h2), mr, q, p)
+                             (xr0 + tm * (b + tm * a), (b + 2.0 * tm * a) * inv_h), (xr1, (b + 2.0 * a) * inv_h),
+                             h2, math.exp(-sigma * 0.5 * h2), mr, q, p)
 
 
 @njit(cache=True, error_model="numpy")  # not inlined: rare, and it would bloat the hot loop

@@ -297,7 +297,8 @@ def rollout_parallel(states, volts, road, offsets, h, m, g, inv_inertia, p, out,
 def rollout(states, volts, road, offsets, h, m, g, inv_inertia, p, out, bad) -> bool:
     """Advance every car (module docstring); ``bad`` (cars, int64) gets each car's first non-finite
     interval or −1. Returns whether any car diverged."""
-    volts, p = one_signature(volts, read_only=False), one_signature(p, read_only=True)
+    volts = one_signature(volts, read_only=False)  # one compiled signature (kernel.layout.one_signature)
+    g, inv_inertia, p = (one_signature(a, read_only=True) for a in (g, inv_inertia, p))
     if states.shape[0] >= PARALLEL_MIN_CARS:
         rollout_parallel(states, volts, road, offsets, float(h), int(m), g, inv_inertia, p, out, bad,
                          min(states.shape[0], 4 * numba.get_num_threads()))
