@@ -155,6 +155,30 @@ def _range(cfg: Mapping[str, Any], path: str, *, positive: bool) -> None:
         raise ValueError(f"config {path!r} must be [low, high] with low <= high, got {value!r}")
 
 
+def _check_term_scale(cfg: Mapping[str, Any], name: str, scale: str) -> None:
+    """A reward term is weight·(x/scale)²: refuse a ``reward.<scale>`` that makes it or its weight overflow."""
+    w, s = cfg["reward"]["weights"][name], cfg["reward"][scale]
+    if not (math.isfinite(w / s**2) if s**2 > 0 else w == 0):
+        raise ValueError(f"config 'reward.{scale}' ({s!r}) with reward.weights.{name} ({w!r}) overflows the reward "
+                         f"term: weight/{scale}² must be a finite number")
+
+
+def _check_road_sampler(cfg: Mapping[str, Any]) -> None:
+    """The ``road_sampler`` section (every task's training roads)."""
+    rs = cfg["road_sampler"]
+    if not (isinstance(rs["classes"], (list, tuple)) and rs["classes"]):
+        raise ValueError(f"config 'road_sampler.classes' must list ISO 8608 classes, got {rs['classes']!r}")
+    for c in rs["classes"]:
+        if c not in ISO8608_CLASSES:
+            raise ValueError(f"config 'road_sampler.classes' has unknown class {c!r}; choose from A–H")
+    _range(cfg, "road_sampler.speed_range", positive=True)
+    _range(cfg, "road_sampler.bump_height_range", positive=False)
+    _range(cfg, "road_sampler.bump_length_range", positive=True)
+    p = rs["bump_probability"]
+    if not (isinstance(p, (int, float)) and 0 <= p <= 1):
+        raise ValueError(f"config 'road_sampler.bump_probability' must be in [0, 1], got {p!r}")
+
+
 def validate_config(cfg: Mapping[str, Any]) -> None:
     """Raise ``ValueError`` naming the first bad field."""
     if cfg["damper"] not in DAMPER_NAMES:
@@ -173,10 +197,7 @@ def validate_config(cfg: Mapping[str, Any]) -> None:
     for name in names:
         _number(cfg, f"reward.weights.{name}", non_negative=True)
     for name, scale in ((t.name, t.normaliser) for t in contract.REWARD_TERMS if t.normaliser in cfg["reward"]):
-        w, s = cfg["reward"]["weights"][name], cfg["reward"][scale]  # a term is weight·(x/scale)²
-        if not (math.isfinite(w / s**2) if s**2 > 0 else w == 0):
-            raise ValueError(f"config 'reward.{scale}' ({s!r}) with reward.weights.{name} ({w!r}) overflows the reward "
-                             f"term: weight/{scale}² must be a finite number")
+        _check_term_scale(cfg, name, scale)
     if cfg["reward"]["acc_weighting"] not in ("none", "wk"):
         raise ValueError(
             f"config 'reward.acc_weighting' must be 'none' or 'wk', got {cfg['reward']['acc_weighting']!r}"
@@ -197,18 +218,7 @@ def validate_config(cfg: Mapping[str, Any]) -> None:
         raise ValueError(
             f"config 'terminate_on_bump_stop' must be true or false, got {cfg['terminate_on_bump_stop']!r}"
         )
-    rs = cfg["road_sampler"]
-    if not (isinstance(rs["classes"], (list, tuple)) and rs["classes"]):
-        raise ValueError(f"config 'road_sampler.classes' must list ISO 8608 classes, got {rs['classes']!r}")
-    for c in rs["classes"]:
-        if c not in ISO8608_CLASSES:
-            raise ValueError(f"config 'road_sampler.classes' has unknown class {c!r}; choose from A–H")
-    _range(cfg, "road_sampler.speed_range", positive=True)
-    _range(cfg, "road_sampler.bump_height_range", positive=False)
-    _range(cfg, "road_sampler.bump_length_range", positive=True)
-    p = rs["bump_probability"]
-    if not (isinstance(p, (int, float)) and 0 <= p <= 1):
-        raise ValueError(f"config 'road_sampler.bump_probability' must be in [0, 1], got {p!r}")
+    _check_road_sampler(cfg)
     for section, cls in _PARAM_SECTIONS.items():
         try:
             cls(**cfg[section])

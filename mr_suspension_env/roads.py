@@ -107,6 +107,12 @@ class StepRoad(Road):
         return np.zeros_like(np.asarray(t, dtype=float))  # the jump itself is a Dirac, not sampled
 
 
+
+def check_road_class(road_class: str) -> None:
+    """Raise ``ValueError`` naming ``road_class`` unless it is one of ISO 8608's classes A–H."""
+    if road_class not in ISO8608_CLASSES:
+        raise ValueError(f"unknown ISO 8608 road class {road_class!r}; choose one of A–H")
+
 @dataclass(frozen=True)
 class ISO8608Road(Road):
     """Random road of ISO 8608: G_d(n) = G_d(n0)·(n/n0)^(−w) over the standard's band.
@@ -130,8 +136,8 @@ class ISO8608Road(Road):
     _slope: CubicSpline = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        if self.gd_n0 is None and self.road_class not in ISO8608_CLASSES:
-            raise ValueError(f"unknown ISO 8608 road class {self.road_class!r}; choose one of A–H")
+        if self.gd_n0 is None:
+            check_road_class(self.road_class)
         if self.gd_n0 is not None:
             finite_number(self.gd_n0, "gd_n0", positive=True)
         finite_number(self.speed, "speed", positive=True, at_most=MAX_SPEED)
@@ -312,8 +318,7 @@ class ISO8608BankRoad(Road):
     waviness: float = 2.0
 
     def __post_init__(self) -> None:
-        if self.road_class not in ISO8608_CLASSES:
-            raise ValueError(f"unknown ISO 8608 road class {self.road_class!r}; choose one of A–H")
+        check_road_class(self.road_class)
         finite_number(self.speed, "speed", positive=True, at_most=MAX_SPEED)
         finite_number(self.offset, "offset", non_negative=True)
         finite_number(self.waviness, "waviness", positive=True)

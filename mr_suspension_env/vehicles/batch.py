@@ -132,7 +132,9 @@ class VehicleBatch:
         if isinstance(spec, (tuple, list)):
             return tuple(spec)
         if isinstance(spec, Mapping) and spec.get("type") == "two-track":
-            fields = {"duration": self.cfg["episode_duration"], "track_width": self.track_width or 1.516,
+            # a half car has no track width of its own: the generated pair keeps its default then
+            own = {"track_width": self.track_width} if self.track_width else {}
+            fields = {"duration": self.cfg["episode_duration"], **own,
                       **{k: val for k, val in spec.items() if k != "type"}}
             try:
                 return TwoTrackISO8608Road(**fields).tracks

@@ -3,15 +3,12 @@
 from __future__ import annotations
 
 import copy
-import math
 from collections.abc import Mapping
 from dataclasses import asdict, fields
 from typing import Any
 
-from ..checks import finite_number
-from ..config import _merge_into, _number, _range, default_config
+from ..config import _check_road_sampler, _check_term_scale, _merge_into, _number, default_config
 from ..params import SWS_LIMIT, V1_LIMITS, ChassisLimits, MRDamperParams
-from ..roads import ISO8608_CLASSES
 from .car import Vehicle
 from .params import AxleParams, FullCarParams, HalfCarParams
 
@@ -73,20 +70,10 @@ def merge_vehicle_config(base: Mapping[str, Any], overrides: Mapping[str, Any] |
                          f"got {weights!r}")
     for name in weights:
         _number(merged, f"reward.weights.{name}", non_negative=True)
-        scale = "sws_limit" if name == "sws" else "a_ref" if name != "dtl" else None
-        if scale is not None:  # a term is weight·(x/scale)²: neither it nor its weighted value may overflow
-            w, sc = weights[name], merged["reward"][scale]
-            if not (sc**2 > 0 and math.isfinite(w / sc**2)):
-                raise ValueError(f"config 'reward.{scale}' ({sc!r}) with reward.weights.{name} ({w!r}) overflows the "
-                                 f"reward term: weight/{scale}² must be a finite number")
-    rs = merged["road_sampler"]
-    if not (isinstance(rs["classes"], (list, tuple)) and rs["classes"]) or any(
-            c not in ISO8608_CLASSES for c in rs["classes"]):
-        raise ValueError(f"config 'road_sampler.classes' must list ISO 8608 classes A–H, got {rs['classes']!r}")
-    _range(merged, "road_sampler.speed_range", positive=True)
-    _range(merged, "road_sampler.bump_height_range", positive=False)
-    _range(merged, "road_sampler.bump_length_range", positive=True)
-    finite_number(rs["bump_probability"], "config 'road_sampler.bump_probability'", non_negative=True, at_most=1.0)
+        scale = "sws_limit" if name == "sws" else "a_ref" if name != "dtl" else None  # dtl: the static loads
+        if scale is not None:
+            _check_term_scale(merged, name, scale)
+    _check_road_sampler(merged)
     v = build_vehicle(merged, params_class)
     if not v.v_min <= merged["initial_voltage"] <= v.v_max:
         raise ValueError(f"config 'initial_voltage' ({merged['initial_voltage']!r}) must be within "

@@ -39,6 +39,7 @@ from ..roads import (
     MAX_SPEED,
     ISO8608BankRoad,
     Road,
+    check_road_class,
 )
 
 
@@ -91,8 +92,7 @@ class TwoTrackISO8608Road:
     right: ProfileRoad = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        if self.road_class not in ISO8608_CLASSES:
-            raise ValueError(f"unknown ISO 8608 road class {self.road_class!r}; choose one of A–H")
+        check_road_class(self.road_class)
         finite_number(self.speed, "speed", positive=True, at_most=MAX_SPEED)
         finite_number(self.duration, "duration", positive=True)
         finite_number(self.track_width, "track_width", non_negative=True)
