@@ -302,15 +302,12 @@ def main(argv: Sequence[str] | None = None) -> None:
 
 
 def _main(parser: argparse.ArgumentParser, args: argparse.Namespace, command: str) -> None:
-    from mr_suspension_env.outputs import check_output_files
+    from mr_suspension_env.outputs import check_output_files, check_section_free
 
     if args.command == "tune":
         if args.episodes < 1:
             parser.error(f"--episodes must be at least 1, got {args.episodes}")
-        held = args.out.is_file() and args.env in (yaml.safe_load(args.out.read_text()) or {})
-        if held and not args.force:
-            raise ValueError(f"{args.out} already holds values tuned on {args.env}; add --force to replace them "
-                             f"(the file's other sections are kept)")
+        check_section_free(args.out, lambda data: args.env in data, args.env, args.force)
         result = tune(args.env, args.episodes, args.seed)
         write_tuned(args.env, result, args.episodes, args.seed, command, args.out)
         print(f"wrote {args.out}")

@@ -12,7 +12,15 @@ import numpy as np
 
 from . import plots
 from .checks import finite_number
-from .outputs import STDOUT, check_output_files, check_output_folder, open_output, staged_folder, stamp
+from .outputs import (
+    STDOUT,
+    check_output_files,
+    check_output_folder,
+    check_section_free,
+    open_output,
+    staged_folder,
+    stamp,
+)
 from .params import MRDamperParams
 from .quarter_car import DAMPER_NAMES, QuarterCar
 from .quarter_car import MODELS as CAR_MODELS
@@ -173,8 +181,6 @@ def cmd_response(args: argparse.Namespace) -> int:
 def _tune_vehicle_baselines(args: argparse.Namespace) -> int:
     """``tune-baselines --env MRHalfCar-v0|MRFullCar-v0``: ``agents.vehicle_bench.tune`` into that task's
     section of configs/vehicle_baselines.yml (the other sections kept)."""
-    import yaml
-
     from agents import vehicle_bench
 
     out = Path(args.out) if args.out else vehicle_bench.VEHICLE_BASELINES_FILE
@@ -182,14 +188,7 @@ def _tune_vehicle_baselines(args: argparse.Namespace) -> int:
         unknown = [n for n in args.controllers if n not in vehicle_bench.TUNED]
         if unknown:
             raise CLIError(f"unknown controller(s) {unknown}; tunable on {args.env}: {', '.join(vehicle_bench.TUNED)}")
-    if out.is_file() and not args.force:
-        try:
-            held = args.env in (yaml.safe_load(out.read_text()) or {})
-        except yaml.YAMLError as exc:
-            raise CLIError(f"{out} is not valid YAML ({exc}); fix or remove it") from None
-        if held:
-            raise CLIError(f"{out} already holds values tuned on {args.env}; add --force to replace them (the "
-                           f"file's other sections are kept)")
+    check_section_free(out, lambda data: args.env in data, args.env, args.force)
     result = vehicle_bench.tune(args.env, args.episodes, args.seed, args.controllers or vehicle_bench.TUNED)
     command = "mr-suspension tune-baselines " + " ".join(shlex.quote(a) for a in sys.argv[2:])
     vehicle_bench.write_tuned(args.env, result, args.episodes, args.seed, command, out)
@@ -206,20 +205,11 @@ def cmd_tune_baselines(args: argparse.Namespace) -> int:
     if args.env is not None:
         return _tune_vehicle_baselines(args)
     out = Path(args.out) if args.out else BASELINES_FILE
-    if out.is_file() and not args.force:  # a new model's section may join the file; an existing one stays
-        import yaml
+    from agents.baselines import tuning_section
 
-        from agents.baselines import tuning_section
-
-        try:
-            held = tuning_section(yaml.safe_load(out.read_text()) or {}, args.model)
-        except yaml.YAMLError as exc:
-            raise CLIError(f"{out} is not valid YAML ({exc}); fix or remove it") from None
-        if held is not None:
-            raise CLIError(f"{out} already holds values tuned on MRQuarterCar-{args.model}; add --force to replace "
-                           f"them (the file's other sections are kept)")
-    else:
-        check_output_files([out], args.force)
+    # a new model's section may join the file; an existing one stays without --force
+    check_section_free(out, lambda data: tuning_section(data, args.model) is not None, f"MRQuarterCar-{args.model}",
+                       args.force)
     names = args.controllers or list(tuning.GRIDS)
     unknown = [n for n in names if n not in tuning.GRIDS]
     if unknown:

@@ -7,10 +7,10 @@ import os
 import shutil
 import sys
 import tempfile
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 STDOUT = "-"
 
@@ -22,6 +22,26 @@ def stamp(command: str) -> str:
 
 class OutputError(ValueError):
     """An output path that cannot or may not be written; the message names it."""
+
+
+def check_section_free(path: Path, holds: Callable[[Any], bool], what: str, force: bool) -> None:
+    """Before (re)writing one section of a YAML file of tuned values that keeps its other sections:
+    without ``force``, refuse the section ``holds(data)`` finds there and a file that is not YAML; a path
+    that is not a regular file is checked as :func:`check_output_files` checks outputs."""
+    if not path.is_file():
+        check_output_files([path], force)
+        return
+    if force:
+        return
+    import yaml
+
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        raise OutputError(f"{path} is not valid YAML ({exc}); fix or remove it") from None
+    if holds(data):
+        raise OutputError(f"{path} already holds values tuned on {what}; add --force to replace them (the file's "
+                          f"other sections are kept)")
 
 
 def check_output_files(paths: Sequence[str | Path], force: bool, stdout_ok: bool = False) -> None:
