@@ -107,9 +107,8 @@ def vehicle_law_names() -> list[str]:
 
 def make_vehicle_controller(name: str, env: Any, params: Mapping[str, float] | None = None) -> Any:
     """A law by name for the multi-corner env ``env`` (single or vector: its batch's vehicle and its
-    observation names), with
-    ``params`` (untuned defaults for whatever they leave open). The quarter car's LQR (clipped optimal)
-    and inverse damper model are quarter-car designs and are refused."""
+    observation names), with ``params`` (untuned defaults for whatever they leave open). The quarter
+    car's LQR (clipped optimal) and inverse damper model are quarter-car designs and are refused."""
     params = dict(params or {})
     v = env.batch.vehicle
     if name not in vehicle_law_names():
