@@ -108,6 +108,14 @@ class StepRoad(Road):
 
 
 
+def check_profile_points(what: str, length: float, spacing: float, shorten: str) -> None:
+    """Refuse a generated profile of more than :data:`MAX_PROFILE_POINTS` samples, naming what to shorten."""
+    points = length / spacing
+    if points > MAX_PROFILE_POINTS:
+        raise ValueError(f"{what} of {length:.4g} m at {spacing:g} m spacing needs {points:.3g} samples, above the "
+                         f"limit of {MAX_PROFILE_POINTS}: shorten {shorten}")
+
+
 def check_road_class(road_class: str) -> None:
     """Raise ``ValueError`` naming ``road_class`` unless it is one of ISO 8608's classes A–H."""
     if road_class not in ISO8608_CLASSES:
@@ -146,11 +154,7 @@ class ISO8608Road(Road):
         finite_number(self.spacing, "spacing", positive=True)
         if self.length is not None:
             finite_number(self.length, "length", positive=True)
-        points = self.profile_length / self.spacing
-        if points > MAX_PROFILE_POINTS:
-            raise ValueError(f"an ISO 8608 profile of {self.profile_length:.4g} m at {self.spacing:g} m spacing needs "
-                             f"{points:.3g} samples, above the limit of {MAX_PROFILE_POINTS}: shorten duration, "
-                             f"speed or length")
+        check_profile_points("an ISO 8608 profile", self.profile_length, self.spacing, "duration, speed or length")
         x, profile = self.profile()
         spline = CubicSpline(x, profile, bc_type="periodic")
         object.__setattr__(self, "_spline", spline)

@@ -35,10 +35,10 @@ from ..roads import (
     ISO8608_BAND,
     ISO8608_CLASSES,
     ISO8608_N0,
-    MAX_PROFILE_POINTS,
     MAX_SPEED,
     ISO8608BankRoad,
     Road,
+    check_profile_points,
     check_road_class,
 )
 
@@ -98,11 +98,7 @@ class TwoTrackISO8608Road:
         finite_number(self.track_width, "track_width", non_negative=True)
         finite_number(self.waviness, "waviness", positive=True)
         finite_number(self.spacing, "spacing", positive=True)
-        points = self._length / self.spacing
-        if points > MAX_PROFILE_POINTS:
-            raise ValueError(f"a two-track ISO 8608 profile of {self._length:.4g} m at {self.spacing:g} m spacing "
-                             f"needs {points:.3g} samples, above the limit of {MAX_PROFILE_POINTS}: shorten duration "
-                             f"or speed")
+        check_profile_points("a two-track ISO 8608 profile", self._length, self.spacing, "duration or speed")
         x, left, right = self.profiles()
         object.__setattr__(self, "left", ProfileRoad(x, left, self.speed))
         object.__setattr__(self, "right", ProfileRoad(x, right, self.speed))
