@@ -127,12 +127,18 @@ class QuarterCar:
             rates.append(np.linalg.eigvals(jac))
         return np.concatenate(rates)
 
+    @cached_property
+    def _stability(self) -> tuple[float, float]:
+        """:func:`_stability_limit` kept on the car: ``simulate()`` asks for it on every call, and hashing
+        the frozen dataclass for the shared cache took as long as the rest of its checks."""
+        return _stability_limit(self)
+
     def check_substep(self, h: float, knob: str) -> None:
         """Raise ``ValueError`` when RK4 with substep ``h`` is unstable on one of :meth:`linear_rates`
         (it would blow up to inf within a few steps), naming the parameters of that mode and the
         substep that would do; ``knob`` says how the caller sets the substep. The limit is computed once
         per car (``simulate()`` calls this every time, and it must stay cheap)."""
-        ok, worst = _stability_limit(self)
+        ok, worst = self._stability
         if h <= ok:
             return
         v = self.vehicle
@@ -236,7 +242,7 @@ class QuarterCar:
 
 def stable_substep(car: QuarterCar) -> float:
     """The longest substep RK4 is stable with on ``car``'s linearised modes (s; inf if it has none)."""
-    return _stability_limit(car)[0]
+    return car._stability[0]
 
 
 @functools.lru_cache(maxsize=256)

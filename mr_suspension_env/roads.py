@@ -84,6 +84,16 @@ class HarmonicRoad(Road):
     def position(self, t: np.ndarray) -> np.ndarray:
         return self.amplitude * np.sin(2 * np.pi * self.frequency * np.asarray(t, dtype=float))
 
+    def samples(self, t0: float, dt: float, n: int) -> np.ndarray:
+        # position() on the same times, bit for bit, in one array instead of five temporaries
+        x = np.arange(n, dtype=float)
+        x *= dt
+        x += t0
+        x *= 2 * np.pi * self.frequency
+        np.sin(x, out=x)
+        x *= self.amplitude
+        return x
+
     def velocity(self, t: np.ndarray) -> np.ndarray:
         w = 2 * np.pi * self.frequency
         return self.amplitude * w * np.cos(w * np.asarray(t, dtype=float))

@@ -84,8 +84,9 @@ def outputs_per_substep(volts: np.ndarray, dt: float, longest: float) -> int:
     must be: the most k with k·dt ≤ ``longest`` that divides the run into whole substeps over each of
     which the command ``volts`` (one per output interval) is held. 1: a substep per output interval."""
     n = volts.size
+    constant = bool((volts == volts[0]).all())  # one test instead of one per k tried
     for k in range(min(n, int(longest / dt * (1.0 + 1e-9))), 1, -1):
-        if n % k == 0 and (volts.reshape(-1, k) == volts[::k, None]).all():
+        if n % k == 0 and (constant or (volts.reshape(-1, k) == volts[::k, None]).all()):
             return k
     return 1
 

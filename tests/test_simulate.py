@@ -102,9 +102,12 @@ class _BrokenRoad(Road):
         return np.where(t < 0.5, 0.0, np.nan)
 
 
-def test_non_finite_state_raises_with_time_and_state():
-    with pytest.raises(SimulationDiverged, match=r"t=0\.49.*last finite state") as info:
-        simulate(_BrokenRoad(), QuarterCar(), 1.0, 1.0, 0.01)
+@pytest.mark.parametrize(("dt", "where"), [(0.01, r"t=0\.49"), (0.001, r"t=0\.495 s and t=0\.5 s")])
+def test_non_finite_state_raises_with_time_and_state(dt, where):
+    # dt = 1 ms: 5 ms substeps with output between them (kernel.dense), the road breaking inside a chunk
+    # of substeps (the outputs of the substeps before it are written, the state is the last finite one)
+    with pytest.raises(SimulationDiverged, match=where + ".*last finite state") as info:
+        simulate(_BrokenRoad(), QuarterCar(), 1.0, 1.0, dt)
     assert "nan" not in str(info.value).split("state")[-1].lower()
 
 
