@@ -157,6 +157,8 @@ def test_split_substeps_in_blocks_equal_the_one_car_path():
                                    car.packed)
             scale = np.abs(o1[0]).max(axis=0) + 1e-300
             assert (np.abs(o1[0] - out[i]) <= 1e-11 * scale).all(), damper
+            if damper == "passive":  # no exp, no z map: the blocks' split pieces are the one car's, bit for bit
+                np.testing.assert_array_equal(o1[0], out[i])
 
 
 def test_extreme_roads_stay_in_the_v1_box():

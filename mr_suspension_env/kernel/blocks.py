@@ -6,7 +6,8 @@ The loops need exp, log and atanh without library calls or branches (``branch_fr
 the library's), so an MR car's trajectory differs from the one-car path's by rounding only; the cars
 whose z runs against their stroke (about one in five on a rough road) are gathered and mapped in a
 second SIMD loop (:func:`fix_z`). Passive cars take no z map and no exp: bit-identical to the one-car
-path.
+path. Substeps that cross a kink (v1) are redone in two pieces for the cars that need it, gathered
+and stepped together (:func:`_split_pieces`) by the same SIMD substep as the whole block.
 """
 
 from __future__ import annotations
@@ -17,8 +18,8 @@ import numpy as np
 from numba import njit, prange
 
 from .layout import KIND_MR, N_STATE, P_BNEG_KIND, P_KIND, P_KNEG, P_KPOS, P_SIGMA, P_WNEG, P_WPOS, P_ZSPLIT
-from .one_car import in_two_pieces, split_point
-from .rates import coefficients, finite, hoisted, rates, record, road_rates
+from .one_car import split_point
+from .rates import coefficients, finite, hoisted, rates, record, road_quadratic, road_rates
 from .rk4 import add_twice, increment, stage
 from .stroke_map import bouc_wen_z, z_against_lanes, z_common
 
@@ -30,7 +31,10 @@ from .stroke_map import bouc_wen_z, z_against_lanes, z_common
 # substep's middle and end, filled only for a car beyond the paper's (q[17]: only tire damping reads it).
 (_XB, _VB, _XW, _VW, _Y, _Z, _U, _AB, _AW, _YD, _R, _FD, _XRM, _XR1, _V, _UM, _UE, _ZS, _DS, _RARE,
  _SVB, _SVW, _SAB, _SAW, _SYD, _KVB, _KVW, _KAB, _KAW, _KYD, _KR, _G0, _G1, _G2, _VRM, _VR1, _X0) = range(37)
-_ROWS = _X0 + 11
+# _HH, _EH: a column's own substep and U's factor over half of it (the pieces of split substeps); _T:
+# where its substep is split, as a fraction of it
+_HH, _EH, _T = _X0 + 11, _X0 + 12, _X0 + 13
+_ROWS = _T + 1
 SOA_CARS = 256  # columns of W: a compile-time constant, so the compiler sees fixed row offsets
 
 
@@ -74,11 +78,14 @@ def fix_z(W, lanes, nb, p):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _middle_stage(W, nb, h2, h_next, kpos, wpos, q, mr):
+def _middle_stage(W, nb, h, next_full, per_lane, kpos, wpos, q, mr):
     """RK4's stage 2 or 3 for every car of a block: the slopes half a substep on along the previous
     stage's (rows _S*), which they then replace; the sums (rows _K*) gain twice them; the next stage's
-    z is mapped over ``h_next`` times the new stroke rate."""
+    z is mapped over half the substep (or the whole one: ``next_full``) times the new stroke rate. The
+    substep is h, or each column's own (row _HH) with ``per_lane``; both flags are constants."""
     for c in range(nb):
+        hc = W[_HH, c] if per_lane else h
+        h2 = 0.5 * hc
         vbn, vwn, ab, aw, yd, r = stage(mr, W[_XB, c], W[_VB, c], W[_XW, c], W[_VW, c], W[_Y, c],
                                         (W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c]), h2,
                                         W[_ZS, c], coefficients(W[_UM, c], q), (W[_XRM, c], W[_VRM, c]), q)
@@ -90,26 +97,139 @@ def _middle_stage(W, nb, h2, h_next, kpos, wpos, q, mr):
         W[_KYD, c] = add_twice(W[_KYD, c], yd)
         W[_KR, c] = add_twice(W[_KR, c], r)
         if mr:
-            _map_z(W, c, h_next * r, kpos, wpos)
+            _map_z(W, c, (hc if next_full else h2) * r, kpos, wpos)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _is_scratch(W) -> bool:
+    """Whether W has a block scratch array's shape and strides: always, for the functions called with one.
+    Tested first in such a function, it tells the compiler those as constants, so the loops over W's
+    columns compile to SIMD instructions as they do where W is allocated (with the strides unknown, rows
+    might overlap: the loops then ran scalar, about 2× as slow)."""
+    return W.shape[0] == _ROWS and W.shape[1] == SOA_CARS and W.strides[0] == 8 * SOA_CARS and W.strides[1] == 8
+
+
+# Called, not inlined: it runs for the whole block (the call costs nothing there), and inlined into the
+# block path and into _split_pieces it made the block path take 56 s to compile instead of 30 s.
+@njit(cache=True, error_model="numpy")
+def _substep_lanes(W, nb, h, e_half, per_lane, kpos, wpos, q, mr, p, lanes):
+    """One RK4 substep (``one_car.substep``'s operations in its order) for columns 0 … nb − 1 of W: from
+    the state and rates in rows _XB … _R, with the command (_V) and the road at the substep's middle
+    and end (_XRM, _XR1; _VRM, _VR1 for tire damping) in place; to the new state and its rates (rows
+    _XB … _FD). Of length h with U's factor e_half over half of it, or with ``per_lane`` each column's
+    own (rows _HH, _EH)."""
+    if not _is_scratch(W):
+        return
+    for c in range(nb):  # stage 1 as the "previous stage" and the sums' first terms; stage 2's z
+        v = W[_V, c]
+        eh = W[_EH, c] if per_lane else e_half
+        um = v + (W[_U, c] - v) * eh
+        W[_UM, c] = um
+        W[_UE, c] = v + (um - v) * eh
+        W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c] = (W[_VB, c], W[_VW, c], W[_AB, c],
+                                                                      W[_AW, c], W[_YD, c])
+        W[_KVB, c], W[_KVW, c], W[_KAB, c] = W[_VB, c], W[_VW, c], W[_AB, c]
+        W[_KAW, c], W[_KYD, c], W[_KR, c] = W[_AW, c], W[_YD, c], W[_R, c]
+        if mr:
+            _map_z(W, c, (0.5 * (W[_HH, c] if per_lane else h)) * W[_R, c], kpos, wpos)
+    if mr:
+        fix_z(W, lanes, nb, p)
+    _middle_stage(W, nb, h, False, per_lane, kpos, wpos, q, mr)  # stage 2's slopes, stage 3's z
+    if mr:
+        fix_z(W, lanes, nb, p)
+    _middle_stage(W, nb, h, True, per_lane, kpos, wpos, q, mr)  # stage 3's slopes, stage 4's z
+    if mr:
+        fix_z(W, lanes, nb, p)
+    for c in range(nb):  # stage 4's slopes, the new state, its z
+        hc = W[_HH, c] if per_lane else h
+        h6 = hc / 6.0
+        vb, vw, ue = W[_VB, c], W[_VW, c], W[_UE, c]
+        vb4, vw4, ab4, aw4, yd4, r4 = stage(
+            mr, W[_XB, c], vb, W[_XW, c], vw, W[_Y, c],
+            (W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c]), hc, W[_ZS, c],
+            coefficients(ue, q), (W[_XR1, c], W[_VR1, c]), q,
+        )
+        W[_XB, c] = W[_XB, c] + increment(W[_KVB, c], vb4, h6)
+        W[_XW, c] = W[_XW, c] + increment(W[_KVW, c], vw4, h6)
+        W[_VB, c] = vb + increment(W[_KAB, c], ab4, h6)
+        W[_VW, c] = vw + increment(W[_KAW, c], aw4, h6)
+        W[_Y, c] = W[_Y, c] + increment(W[_KYD, c], yd4, h6)
+        W[_U, c] = ue
+        if mr:
+            _map_z(W, c, increment(W[_KR, c], r4, h6), kpos, wpos)
+    if mr:
+        fix_z(W, lanes, nb, p)
+    for c in range(nb):  # rates at the new state (first-same-as-last)
+        W[_Z, c] = W[_ZS, c]
+        ab, aw, yd, r, fd = rates(mr, W[_XB, c], W[_VB, c], W[_XW, c], W[_VW, c], W[_Y, c], W[_Z, c],
+                                  coefficients(W[_U, c], q), (W[_XR1, c], W[_VR1, c]), q)
+        W[_AB, c], W[_AW, c], W[_YD, c], W[_R, c], W[_FD, c] = ab, aw, yd, r, fd
 
 
 @njit(cache=True, error_model="numpy")
-def _redo_split(W, nb, i0, road, offsets, b, h, mr, q, p):
-    """The block's cars whose substep just taken crossed a kink (``one_car.split_point``), redone one at a
-    time in two pieces from its start (rows _X0 on), as the one-car path does."""
+def _split_pieces(W, nb, i0, road, offsets, b, h, mr, p, lanes):
+    """The block's cars whose substep just taken crossed a kink (``one_car.split_point``), redone from
+    its start (rows _X0 on) in two pieces split there, as ``one_car.two_pieces`` does: gathered into a
+    scratch array of their own, both pieces taken for all of them at once by :func:`_substep_lanes`
+    (SIMD), and written back. On the training roads a fifth of v1's substeps cross a kink; redone one car
+    at a time they made v1's block path 1.8× as slow as without the split, 1.55× so (the two pieces
+    alone cost what 0.4 substeps of every car do)."""
+    q = hoisted(p)
     inv_h = 1.0 / h
-    for c in range(nb):
+    sigma = p[P_SIGMA]
+    kpos, wpos = p[P_KPOS], p[P_WPOS]
+    G = np.empty((_ROWS, SOA_CARS))  # its own: the compiler then sees the rows at fixed offsets
+    for c in range(nb):  # the road at each substep's start, kept in G (its rows _X0 on are free)
         i = i0 + c
+        G[_X0, c] = road[i, offsets[i] + b]
+    for c in range(nb):  # where each substep crosses a kink, if it does (SIMD: selects, no branches)
         start = (W[_X0, c], W[_X0 + 1, c], W[_X0 + 2, c], W[_X0 + 3, c], W[_X0 + 4, c], W[_X0 + 5, c],
                  W[_X0 + 6, c], W[_X0 + 7, c], W[_X0 + 8, c], W[_X0 + 9, c], W[_X0 + 10, c])
-        xr0 = road[i, offsets[i] + b]
+        xr0 = G[_X0, c]
         vr0, _, vr1 = road_rates(xr0, W[_XRM, c], W[_XR1, c], inv_h)
-        t = split_point(start, xr0, vr0, W[_XB, c], W[_XW, c], W[_VW, c], W[_R, c], W[_XR1, c], vr1, q)
+        G[_X0 + 1, c] = split_point(start, xr0, vr0, W[_XB, c], W[_XW, c], W[_VW, c], W[_R, c], W[_XR1, c], vr1, q)
+    n = 0
+    for c in range(nb):  # gathered into the first columns of G
+        t = G[_X0 + 1, c]
         if t < 1.0:
-            res = in_two_pieces(start, t, W[_V, c], xr0, W[_XRM, c], W[_XR1, c], h, mr, q, p)
-            for k in range(N_STATE):
-                W[k, c] = res[k]
-            W[_AB, c], W[_AW, c], W[_YD, c], W[_R, c], W[_FD, c] = res[7], res[8], res[9], res[10], res[11]
+            lanes[n] = c
+            for k in range(11):
+                G[k, n] = W[_X0 + k, c]  # rows _XB … _R: the state and rates at the substep's start
+            G[_ZS, n] = G[_Z, n]  # a passive car's z never changes
+            G[_V, n] = W[_V, c]
+            G[_T, n] = t
+            G[_X0, n] = G[_X0, c]  # the road at the start (n ≤ c: column c is read before it is written)
+            n += 1
+    if n == 0:
+        return
+    scratch = np.empty(SOA_CARS, dtype=np.int64)  # fix_z's (``lanes`` holds the cars redone)
+    for j in range(n):  # the road at the substep's middle and end, kept in rows _X0 + 1, _X0 + 2
+        c = lanes[j]
+        G[_X0 + 1, j], G[_X0 + 2, j] = W[_XRM, c], W[_XR1, c]
+    for piece in range(2):
+        # Each piece's length, U's factor over half of it and its road (the quadratic through the
+        # samples), as one_car.two_pieces takes them.
+        if piece == 0:
+            for j in range(n):
+                t, xr0 = G[_T, j], G[_X0, j]
+                bq, aq = road_quadratic(xr0, G[_X0 + 1, j], G[_X0 + 2, j])
+                G[_HH, j] = t * h
+                G[_EH, j] = math.exp(-sigma * 0.5 * (t * h))
+                G[_XRM, j], G[_VRM, j] = xr0 + 0.5 * t * (bq + 0.5 * t * aq), (bq + t * aq) * inv_h
+                G[_XR1, j], G[_VR1, j] = xr0 + t * (bq + t * aq), (bq + 2.0 * t * aq) * inv_h
+        else:
+            for j in range(n):
+                t, xr0 = G[_T, j], G[_X0, j]
+                bq, aq = road_quadratic(xr0, G[_X0 + 1, j], G[_X0 + 2, j])
+                tm = 0.5 * (1.0 + t)
+                G[_HH, j] = h - t * h
+                G[_EH, j] = math.exp(-sigma * 0.5 * (h - t * h))
+                G[_XRM, j], G[_VRM, j] = xr0 + tm * (bq + tm * aq), (bq + 2.0 * tm * aq) * inv_h
+                G[_XR1, j], G[_VR1, j] = G[_X0 + 2, j], (bq + 2.0 * aq) * inv_h
+        _substep_lanes(G, n, h, 0.0, True, kpos, wpos, q, mr, p, scratch)
+    for j in range(n):  # the new state and its rates (rows _XB … _FD) back in the cars' columns
+        for k in range(_FD + 1):
+            W[k, lanes[j]] = G[k, j]
 
 
 @njit(cache=True, error_model="numpy")
@@ -130,8 +250,6 @@ def _rollout_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, W, l
     mr = p[P_KIND] == KIND_MR
     split = p[P_ZSPLIT] != 0.0
     e_half = math.exp(-p[P_SIGMA] * 0.5 * h)
-    h2 = 0.5 * h
-    h6 = h / 6.0
     q = hoisted(p)
     inv_h = 1.0 / h
     kpos, wpos = p[P_KPOS], p[P_WPOS]
@@ -159,54 +277,14 @@ def _rollout_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, W, l
                 for c in range(nb):
                     i = i0 + c
                     _, W[_VRM, c], W[_VR1, c] = road_rates(road[i, offsets[i] + b], W[_XRM, c], W[_XR1, c], inv_h)
-            if split:  # keep the start (x_B … U, then a_B, a_W, ẏ, r) for _redo_split
+            if split:  # keep the start (x_B … U, then a_B, a_W, ẏ, r) for _split_pieces
                 for k in range(11):
                     src = k if k < N_STATE else _AB + k - N_STATE
                     for c in range(nb):
                         W[_X0 + k, c] = W[src, c]
-            for c in range(nb):  # stage 1 as the "previous stage" and the sums' first terms; stage 2's z
-                v = W[_V, c]
-                um = v + (W[_U, c] - v) * e_half
-                W[_UM, c] = um
-                W[_UE, c] = v + (um - v) * e_half
-                W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c] = (W[_VB, c], W[_VW, c], W[_AB, c],
-                                                                              W[_AW, c], W[_YD, c])
-                W[_KVB, c], W[_KVW, c], W[_KAB, c] = W[_VB, c], W[_VW, c], W[_AB, c]
-                W[_KAW, c], W[_KYD, c], W[_KR, c] = W[_AW, c], W[_YD, c], W[_R, c]
-                if mr:
-                    _map_z(W, c, h2 * W[_R, c], kpos, wpos)
-            if mr:
-                fix_z(W, lanes, nb, p)
-            _middle_stage(W, nb, h2, h2, kpos, wpos, q, mr)  # stage 2's slopes, stage 3's z
-            if mr:
-                fix_z(W, lanes, nb, p)
-            _middle_stage(W, nb, h2, h, kpos, wpos, q, mr)  # stage 3's slopes, stage 4's z
-            if mr:
-                fix_z(W, lanes, nb, p)
-            for c in range(nb):  # stage 4's slopes, the new state, its z
-                vb, vw, ue = W[_VB, c], W[_VW, c], W[_UE, c]
-                vb4, vw4, ab4, aw4, yd4, r4 = stage(
-                    mr, W[_XB, c], vb, W[_XW, c], vw, W[_Y, c],
-                    (W[_SVB, c], W[_SVW, c], W[_SAB, c], W[_SAW, c], W[_SYD, c]), h, W[_ZS, c],
-                    coefficients(ue, q), (W[_XR1, c], W[_VR1, c]), q,
-                )
-                W[_XB, c] = W[_XB, c] + increment(W[_KVB, c], vb4, h6)
-                W[_XW, c] = W[_XW, c] + increment(W[_KVW, c], vw4, h6)
-                W[_VB, c] = vb + increment(W[_KAB, c], ab4, h6)
-                W[_VW, c] = vw + increment(W[_KAW, c], aw4, h6)
-                W[_Y, c] = W[_Y, c] + increment(W[_KYD, c], yd4, h6)
-                W[_U, c] = ue
-                if mr:
-                    _map_z(W, c, increment(W[_KR, c], r4, h6), kpos, wpos)
-            if mr:
-                fix_z(W, lanes, nb, p)
-            for c in range(nb):  # rates at the new state (first-same-as-last)
-                W[_Z, c] = W[_ZS, c]
-                ab, aw, yd, r, fd = rates(mr, W[_XB, c], W[_VB, c], W[_XW, c], W[_VW, c], W[_Y, c], W[_Z, c],
-                                          coefficients(W[_U, c], q), (W[_XR1, c], W[_VR1, c]), q)
-                W[_AB, c], W[_AW, c], W[_YD, c], W[_R, c], W[_FD, c] = ab, aw, yd, r, fd
+            _substep_lanes(W, nb, h, e_half, False, kpos, wpos, q, mr, p, lanes)
             if split:
-                _redo_split(W, nb, i0, road, offsets, b, h, mr, q, p)
+                _split_pieces(W, nb, i0, road, offsets, b, h, mr, p, lanes)
         for c in range(nb):  # end of the interval: keep the finite cars, flag the others
             i = i0 + c
             if bad[i] >= 0:
