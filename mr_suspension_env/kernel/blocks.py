@@ -17,7 +17,19 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .layout import KIND_MR, N_STATE, P_BNEG_KIND, P_KIND, P_KNEG, P_KPOS, P_SIGMA, P_WNEG, P_WPOS, P_ZSPLIT
+from .layout import (
+    KIND_MR,
+    N_STATE,
+    P_BNEG_KIND,
+    P_KIND,
+    P_KNEG,
+    P_KPOS,
+    P_SIGMA,
+    P_WNEG,
+    P_WPOS,
+    P_ZSPLIT,
+    is_scratch,
+)
 from .one_car import split_point
 from .rates import coefficients, finite, hoisted, rates, record, road_quadratic, road_rates
 from .rk4 import add_twice, increment, stage
@@ -100,15 +112,6 @@ def _middle_stage(W, nb, h, next_full, per_lane, kpos, wpos, q, mr):
             _map_z(W, c, (hc if next_full else h2) * r, kpos, wpos)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _is_scratch(W) -> bool:
-    """Whether W has a block scratch array's shape and strides: always, for the functions called with one.
-    Tested first in such a function, it tells the compiler those as constants, so the loops over W's
-    columns compile to SIMD instructions as they do where W is allocated (with the strides unknown, rows
-    might overlap: the loops then ran scalar, about 2× as slow)."""
-    return W.shape[0] == _ROWS and W.shape[1] == SOA_CARS and W.strides[0] == 8 * SOA_CARS and W.strides[1] == 8
-
-
 # Called, not inlined: it runs for the whole block (the call costs nothing there), and inlined into the
 # block path and into _split_pieces it made the block path take 56 s to compile instead of 30 s.
 @njit(cache=True, error_model="numpy")
@@ -118,7 +121,7 @@ def _substep_lanes(W, nb, h, e_half, per_lane, kpos, wpos, q, mr, p, lanes):
     and end (_XRM, _XR1; _VRM, _VR1 for tire damping) in place; to the new state and its rates (rows
     _XB … _FD). Of length h with U's factor e_half over half of it, or with ``per_lane`` each column's
     own (rows _HH, _EH)."""
-    if not _is_scratch(W):
+    if not is_scratch(W, _ROWS, SOA_CARS):  # never: see layout.is_scratch
         return
     for c in range(nb):  # stage 1 as the "previous stage" and the sums' first terms; stage 2's z
         v = W[_V, c]

@@ -26,7 +26,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .layout import KIND_MR, P_KIND, P_KPOS, P_SIGMA, P_WPOS, P_ZSPLIT
+from .layout import KIND_MR, P_KIND, P_KPOS, P_SIGMA, P_WPOS, P_ZSPLIT, is_scratch
 from .one_car import split_point, substep, two_pieces
 from .rates import coefficients, finite, hoisted, rates, record, road_quadratic, road_rates
 from .stroke_map import bouc_wen_z, z_common
@@ -167,28 +167,18 @@ def _lanes(W, nb, j0, volts, road, road_out, h, k, decay, mr, q, p, out):
                    W[_IAW, c], W[_IFD, c], W[_IY, c], W[_IZ, c], W[_IU, c], (W[_IXR, c], W[_IVR, c]), q)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _local_copy(kept, nb):
-    """The substeps' ends (rows _XB … _R of columns 0 … nb) in a scratch array of this function's own:
-    the compiler knows its shape, so it sees the rows at fixed offsets and can prove the loops over its
-    columns free of aliasing (not so for an array passed in)."""
-    W = np.empty((_ROWS, CHUNK + 1))
-    for row in range(_R + 1):
-        for c in range(nb + 1):
-            W[row, c] = kept[row, c]
-    return W
-
-
 # _lanes for each damper, compiled on their own (inlined into rollout_dense, they doubled its compile
 # time).
 @njit(cache=True, error_model="numpy")
-def _lanes_mr(kept, nb, j0, volts, road, road_out, h, k, decay, q, p, out):
-    _lanes(_local_copy(kept, nb), nb, j0, volts, road, road_out, h, k, decay, True, q, p, out)
+def _lanes_mr(W, nb, j0, volts, road, road_out, h, k, decay, q, p, out):
+    if is_scratch(W, _ROWS, CHUNK + 1):
+        _lanes(W, nb, j0, volts, road, road_out, h, k, decay, True, q, p, out)
 
 
 @njit(cache=True, error_model="numpy")
-def _lanes_passive(kept, nb, j0, volts, road, road_out, h, k, decay, q, p, out):
-    _lanes(_local_copy(kept, nb), nb, j0, volts, road, road_out, h, k, decay, False, q, p, out)
+def _lanes_passive(W, nb, j0, volts, road, road_out, h, k, decay, q, p, out):
+    if is_scratch(W, _ROWS, CHUNK + 1):
+        _lanes(W, nb, j0, volts, road, road_out, h, k, decay, False, q, p, out)
 
 
 @njit(cache=True, error_model="numpy")
@@ -211,7 +201,7 @@ def rollout_dense(state, volts, road, road_out, h, k, p, out):
     decay = np.empty(k)  # U's filter over i/k of a substep
     for i in range(k):
         decay[i] = math.exp(-p[P_SIGMA] * i * (h / k))
-    W = np.empty((_M + 11, CHUNK + 1))  # the substeps' ends and splits (the _I* rows are _lanes' own)
+    W = np.empty((_ROWS, CHUNK + 1))
     n = volts.size
     for j0 in range(0, n, CHUNK):
         _keep(W, _XB, 0, (xb, vb, xw, vw, y, z, u, ab, aw, yd, r))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 # Layout of the packed parameter vector (see ``quarter_car.QuarterCar.packed``).
 P_MB, P_MW, P_KS, P_KT, P_KIND, P_C, P_C0A, P_C0B, P_K0, P_C1A, P_C1B, P_K1 = range(12)
@@ -53,3 +54,12 @@ def one_signature(a: np.ndarray, read_only: bool) -> np.ndarray:
     a = np.array(a, order="C")
     a.flags.writeable = not read_only
     return a
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def is_scratch(W, rows: int, cols: int) -> bool:
+    """Whether the float64 array W is C-contiguous (rows, cols): always, for a scratch array passed into
+    a function. Tested first there, it tells the compiler W's strides as constants, so its loops over
+    W's columns compile to SIMD instructions as they do where W is allocated (with the strides unknown,
+    rows might overlap: the loops then stay scalar, measured 2× as slow in the block path)."""
+    return W.shape[0] == rows and W.shape[1] == cols and W.strides[0] == 8 * cols and W.strides[1] == 8
