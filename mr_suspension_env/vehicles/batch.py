@@ -170,8 +170,9 @@ class VehicleBatch:
     def step(self, commands: np.ndarray) -> np.ndarray:
         """Advance every car one control step under ``commands`` (n × corners, already checked and
         clipped); updates the record, the reward terms and the reward. Returns the diverged cars."""
-        for i in np.nonzero(self.offsets + 2 * self.m >= self.road.shape[2])[0]:
-            self._refill(int(i))
+        if self.offsets.max() + 2 * self.m >= self.road.shape[2]:  # one test, the cars only when needed
+            for i in np.nonzero(self.offsets + 2 * self.m >= self.road.shape[2])[0]:
+                self._refill(int(i))
         if self.active:
             self.volts[:, 0, :] = commands
         diverged = kernel.rollout(self.states, self.volts, self.road, self.offsets, self.h, self.m,
@@ -231,7 +232,13 @@ def check_actions(action: Any, shape: tuple[int, ...]) -> np.ndarray:
         raise ValueError(f"action must be an array of voltages of shape {shape}, got {action!r}") from None
     if arr.shape != shape:
         raise ValueError(f"action must have shape {shape} (one voltage per damper), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         bad = np.argwhere(~np.isfinite(arr))[0]
         raise ValueError(f"action must be finite, got {float(arr[tuple(bad)])!r} at index {tuple(int(k) for k in bad)}")
     return arr
+
+
+def clip_voltages(volts: np.ndarray, v_min: float, v_max: float) -> np.ndarray:
+    """``np.clip(volts, v_min, v_max)`` (the same numbers for finite volts) by its two ufuncs: np.clip's
+    wrappers cost ~3 µs, a tenth of the single env's step."""
+    return np.minimum(np.maximum(volts, v_min), v_max)

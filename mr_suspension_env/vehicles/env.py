@@ -12,7 +12,7 @@ from gymnasium import spaces
 from ..env import NO_ROAD, reset_options
 from ..fast_box import FastBox
 from ..simulate import SimulationDiverged
-from .batch import VehicleBatch, check_actions
+from .batch import VehicleBatch, check_actions, clip_voltages
 from .config import merge_vehicle_config, vehicle_defaults
 from .params import FullCarParams, HalfCarParams
 
@@ -129,7 +129,7 @@ class MRHalfCarEnv(gym.Env):
 
     def step(self, action):
         b = self.batch
-        volts = np.clip(check_actions(action, (b.vehicle.n_corners,)), b.vehicle.v_min, b.vehicle.v_max)
+        volts = clip_voltages(check_actions(action, (b.vehicle.n_corners,)), b.vehicle.v_min, b.vehicle.v_max)
         if b.step(volts[None, :]).size:
             raise SimulationDiverged(f"{self.ENV_ID}: the state became non-finite at step {int(b.steps[0]) - 1}")
         truncated = bool(b.steps[0] >= b.max_steps)

@@ -278,10 +278,14 @@ def _record(o, x, k, z, u, fd, stop, tire, g, p, nb, nc):
 
 
 @njit(cache=True, error_model="numpy")
-def rollout_serial(states, volts, road, offsets, h, m, g, inv_inertia, p, out, bad):
+def rollout_serial(states, volts, road, offsets, h, m, g, inv_inertia, p, out, bad) -> bool:
+    """Every car in turn; returns whether any diverged."""
     w = scratch(2 * g.shape[1] + 3 * g.shape[0], g.shape[0])
+    diverged = False
     for i in range(states.shape[0]):
         bad[i] = rollout_car(i, states, volts, road, offsets, h, m, g, inv_inertia, p, out, w)
+        diverged = diverged or bad[i] >= 0
+    return diverged
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
@@ -297,11 +301,13 @@ def rollout_parallel(states, volts, road, offsets, h, m, g, inv_inertia, p, out,
 def rollout(states, volts, road, offsets, h, m, g, inv_inertia, p, out, bad) -> bool:
     """Advance every car (module docstring); ``bad`` (cars, int64) gets each car's first non-finite
     interval or −1. Returns whether any car diverged."""
-    volts = one_signature(volts, read_only=False)  # one compiled signature (kernel.layout.one_signature)
-    g, inv_inertia, p = (one_signature(a, read_only=True) for a in (g, inv_inertia, p))
+    # One compiled signature (kernel.layout.one_signature); written out, not as a generator: the single
+    # env calls this every step, where a few µs count.
+    volts = one_signature(volts, read_only=False)
+    g, inv_inertia = one_signature(g, read_only=True), one_signature(inv_inertia, read_only=True)
+    p = one_signature(p, read_only=True)
     if states.shape[0] >= PARALLEL_MIN_CARS:
         rollout_parallel(states, volts, road, offsets, float(h), int(m), g, inv_inertia, p, out, bad,
                          min(states.shape[0], 4 * numba.get_num_threads()))
-    else:
-        rollout_serial(states, volts, road, offsets, float(h), int(m), g, inv_inertia, p, out, bad)
-    return bool(bad.max() >= 0)
+        return bool(bad.max() >= 0)
+    return rollout_serial(states, volts, road, offsets, float(h), int(m), g, inv_inertia, p, out, bad)

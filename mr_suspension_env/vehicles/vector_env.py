@@ -21,7 +21,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from ..fast_box import FastBox
 from ..simulate import SimulationDiverged
 from ..vector_env import reset_arguments
-from .batch import VehicleBatch, check_actions
+from .batch import VehicleBatch, check_actions, clip_voltages
 from .config import merge_vehicle_config, vehicle_defaults
 from .params import FullCarParams, HalfCarParams
 
@@ -75,7 +75,7 @@ class MRHalfCarVectorEnv(VectorEnv):
     def step(self, actions):
         b = self.batch
         v = b.vehicle
-        volts = np.clip(check_actions(actions, (self.num_envs, v.n_corners)), v.v_min, v.v_max)
+        volts = clip_voltages(check_actions(actions, (self.num_envs, v.n_corners)), v.v_min, v.v_max)
         bad = b.step(volts)
         if bad.size:
             raise SimulationDiverged(f"{self.ENV_ID}: car {int(bad[0])}'s state became non-finite")
