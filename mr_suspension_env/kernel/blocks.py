@@ -57,9 +57,9 @@ def _map_z(W, c, ds, kpos, wpos):
     W[_ZS, c], W[_DS, c], W[_RARE, c] = zs, ds, 1.0 if rare else 0.0
 
 
-# fix_z and _redo_split are called, not inlined: both run once per stage or substep of a whole block
-# (the call costs nothing there), and inlined at their five call sites they made the block path take
-# ~55 s to compile instead of ~20 s; same arithmetic, same bits.
+# fix_z is called, not inlined: it runs once per stage of a whole block (the call costs nothing there),
+# and inlined at its call sites it made the block path take ~55 s to compile instead of ~20 s; same
+# arithmetic, same bits.
 @njit(cache=True, error_model="numpy")
 def fix_z(W, lanes, nb, p):
     """The cars whose stage z is against its stroke (z·ds < 0): gathered into the first columns of rows
@@ -190,10 +190,10 @@ def _split_pieces(W, nb, i0, road, offsets, b, h, mr, p, lanes):
                  W[_X0 + 6, c], W[_X0 + 7, c], W[_X0 + 8, c], W[_X0 + 9, c], W[_X0 + 10, c])
         xr0 = G[_X0, c]
         vr0, _, vr1 = road_rates(xr0, W[_XRM, c], W[_XR1, c], inv_h)
-        G[_X0 + 1, c] = split_point(start, xr0, vr0, W[_XB, c], W[_XW, c], W[_VW, c], W[_R, c], W[_XR1, c], vr1, q)
+        G[_T, c] = split_point(start, xr0, vr0, W[_XB, c], W[_XW, c], W[_VW, c], W[_R, c], W[_XR1, c], vr1, q)
     n = 0
-    for c in range(nb):  # gathered into the first columns of G
-        t = G[_X0 + 1, c]
+    for c in range(nb):  # gathered into the first columns of G (n ≤ c: column c is read before written)
+        t = G[_T, c]
         if t < 1.0:
             lanes[n] = c
             for k in range(11):
@@ -201,7 +201,7 @@ def _split_pieces(W, nb, i0, road, offsets, b, h, mr, p, lanes):
             G[_ZS, n] = G[_Z, n]  # a passive car's z never changes
             G[_V, n] = W[_V, c]
             G[_T, n] = t
-            G[_X0, n] = G[_X0, c]  # the road at the start (n ≤ c: column c is read before it is written)
+            G[_X0, n] = G[_X0, c]  # the road at the start
             n += 1
     if n == 0:
         return
