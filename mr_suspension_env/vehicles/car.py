@@ -158,6 +158,12 @@ class Vehicle:
         lam = np.linalg.eigvals(jac)
         return np.sort(np.abs(lam.imag[lam.imag > 1e-9])) / (2 * np.pi)
 
+    @cached_property
+    def _rest_stiffness(self) -> tuple[np.ndarray, np.ndarray]:
+        """(K of :meth:`stiffness_mass`, the tires' stiffnesses), kept: every episode's reset solves with
+        them, and building K took half of a vector env's reset."""
+        return self.stiffness_mass()[0], np.array([c.vehicle.tire_stiffness for c in self.corners])
+
     def initial_state(self, voltage: float | np.ndarray = 0.0, road: np.ndarray | None = None) -> np.ndarray:
         """At rest in static equilibrium on road heights ``road`` under the wheels (default all 0): the
         linear springs and tires in balance (K·(q, x_W) = tires·road), y at the corner's body position x_B,c
@@ -166,8 +172,7 @@ class Vehicle:
         state = np.zeros(self.n_state)
         if road is not None:
             road = np.asarray(road, dtype=float)
-            kt = np.array([c.vehicle.tire_stiffness for c in self.corners])
-            k, _ = self.stiffness_mass()
+            k, kt = self._rest_stiffness
             rhs = np.concatenate([np.zeros(nb), kt * road])
             sol = np.linalg.solve(k, rhs)
             state[:nb] = sol[:nb]

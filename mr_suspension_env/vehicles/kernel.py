@@ -14,6 +14,9 @@ accelerations are differences of the dampers' forces, and a z flipped one subste
 (tests/vehicles/test_physics.py: every 10 ms sample within 1.5 % of its channel's peak against Radau;
 5–10 % without the split).
 
+Few cars (below ``PARALLEL_MIN_CARS``: the single env, ``simulate``) run here one at a time; more run in
+blocks on all cores (``blocks``: the same operations in structure-of-arrays form, SIMD, to rounding).
+
 Inputs: ``states`` (cars × n_state, see ``car``), ``volts`` (cars × intervals × corners), ``road``
 (cars × corners × samples: each corner's road height every half substep, from ``offsets[i]``),
 ``h`` the substep, ``m`` substeps per interval, ``g`` the geometry, ``inv_inertia``, ``p`` the corners'
@@ -28,14 +31,15 @@ import math
 
 import numba
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from ..kernel.layout import KIND_MR, P_FSTATIC, P_KIND, P_LIFTOFF, P_SIGMA, P_STROKE, P_ZSPLIT, one_signature
 from ..kernel.rates import coefficients, contact, hoisted, road_quadratic, road_rates, suspension_forces
 from ..kernel.stroke_map import bouc_wen_z
+from . import blocks
+from .blocks import N_CORNER_OUT
 
-PARALLEL_MIN_CARS = 64  # below this, one thread: the threads' start-up costs more than they save
-N_CORNER_OUT = 14  # car.CORNER_OUTPUTS
+PARALLEL_MIN_CARS = 64  # below this, one car at a time here; from it on, blocks of cars on all cores (``blocks``)
 
 
 @njit(cache=True, error_model="numpy")
@@ -288,16 +292,6 @@ def rollout_serial(states, volts, road, offsets, h, m, g, inv_inertia, p, out, b
     return diverged
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
-def rollout_parallel(states, volts, road, offsets, h, m, g, inv_inertia, p, out, bad, n_blocks):
-    """Contiguous blocks of cars, one per thread at a time, each with its own scratch."""
-    n = states.shape[0]
-    for b in prange(n_blocks):
-        w = scratch(2 * g.shape[1] + 3 * g.shape[0], g.shape[0])
-        for i in range(b * n // n_blocks, (b + 1) * n // n_blocks):
-            bad[i] = rollout_car(i, states, volts, road, offsets, h, m, g, inv_inertia, p, out, w)
-
-
 def rollout(states, volts, road, offsets, h, m, g, inv_inertia, p, out, bad) -> bool:
     """Advance every car (module docstring); ``bad`` (cars, int64) gets each car's first non-finite
     interval or −1. Returns whether any car diverged."""
@@ -307,7 +301,8 @@ def rollout(states, volts, road, offsets, h, m, g, inv_inertia, p, out, bad) -> 
     g, inv_inertia = one_signature(g, read_only=True), one_signature(inv_inertia, read_only=True)
     p = one_signature(p, read_only=True)
     if states.shape[0] >= PARALLEL_MIN_CARS:
-        rollout_parallel(states, volts, road, offsets, float(h), int(m), g, inv_inertia, p, out, bad,
-                         min(states.shape[0], 4 * numba.get_num_threads()))
+        gp, ip, pp = blocks.padded(g, inv_inertia, p)
+        blocks.rollout_parallel(states, volts, road, offsets, float(h), int(m), gp, ip, pp, out, bad, g.shape[1],
+                                g.shape[0], numba.get_num_threads())
         return bool(bad.max() >= 0)
     return rollout_serial(states, volts, road, offsets, float(h), int(m), g, inv_inertia, p, out, bad)

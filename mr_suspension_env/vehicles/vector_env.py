@@ -4,8 +4,10 @@
 Autoreset is ``SAME_STEP``, as the quarter car's: a finished car's step returns its next episode's first
 observation, with the last one in ``info["final_obs"]`` and its info in ``info["final_info"]`` (masks
 ``_final_obs``, ``_final_info``). Car i seeded with s draws the roads of the single env reset with s,
-and steps through the same kernel (bit for bit below ``kernel.PARALLEL_MIN_CARS`` cars; above, the
-same per-car code on several threads). ``mr_suspension_env.sb3_vec_env.SB3VecEnv`` wraps it for SB3.
+and steps through the same kernel (bit for bit below ``kernel.PARALLEL_MIN_CARS`` cars; from there on,
+blocks of cars in SIMD form on all cores, ``blocks``: the passive car bit for bit, the MR car to
+rounding, ≤ 1e-11 of a channel's peak in tests/vehicles/test_blocks.py).
+``mr_suspension_env.sb3_vec_env.SB3VecEnv`` wraps it for SB3.
 """
 
 from __future__ import annotations

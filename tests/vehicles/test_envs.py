@@ -223,8 +223,9 @@ def test_rgb_array_frames_show_the_car_moving(env_id, width):
         type(env.unwrapped)(render_mode="human")
 
 
-def test_threaded_kernel_path_gives_each_car_the_serial_bits():
-    """From vehicles.kernel.PARALLEL_MIN_CARS cars on, blocks of cars run on several threads: same bits."""
+def test_block_kernel_path_gives_each_car_its_serial_trajectory():
+    """From vehicles.kernel.PARALLEL_MIN_CARS cars on, blocks of cars run in SIMD form on several threads:
+    each car's observations and rewards as alone, to rounding (tests/vehicles/test_blocks.py)."""
     big = gym.make_vec("MRFullCar-v0", num_envs=64, vectorization_mode="vector_entry_point")
     small = gym.make_vec("MRFullCar-v0", num_envs=3, vectorization_mode="vector_entry_point")
     big.reset(seed=0)
@@ -234,7 +235,7 @@ def test_threaded_kernel_path_gives_each_car_the_serial_bits():
         acts = (2.0 * rng.random((64, 4))).astype(np.float32)
         obs_b, rew_b, *_ = big.step(acts)
         obs_s, rew_s, *_ = small.step(acts[:3])
-        assert np.array_equal(obs_b[:3], obs_s) and np.array_equal(rew_b[:3], rew_s)
+        assert np.allclose(obs_b[:3], obs_s, rtol=1e-5, atol=1e-6) and np.allclose(rew_b[:3], rew_s, rtol=1e-9)
 
 
 @pytest.mark.parametrize("env_id", IDS)
