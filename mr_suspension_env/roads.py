@@ -45,29 +45,32 @@ class Road:
         return self.position(t0 + np.arange(n) * dt)
 
 
-def fill_samples(roads: Sequence[Road], rows: Sequence[int], dt: float, out: np.ndarray, t0: float = 0.0) -> None:
-    """``out[rows[k]] = roads[k].samples(t0, dt, out.shape[1])`` for every k, with the same bits; the
-    training sampler's roads (a bank road, maybe with a bump on it) are interpolated in one parallel
-    call instead of one call per road."""
+def fill_samples(roads: Sequence[Road], rows: Sequence[int], dt: float, out: np.ndarray,
+                 t0: float | Sequence[float] = 0.0) -> None:
+    """``out[rows[k]] = roads[k].samples(t0, dt, out.shape[1])`` for every k, with the same bits; ``t0``
+    one start for all or one per road (a multi-corner car's rear wheels read their track a wheelbase
+    later). The training sampler's roads (a bank road, maybe with a bump on it) are interpolated in
+    one parallel call instead of one call per road."""
     n = out.shape[1]
-    bank: dict[int, tuple[tuple[np.ndarray, np.ndarray], list[tuple[int, ISO8608BankRoad]]]] = {}
-    rest: list[tuple[int, Road]] = []
-    for row, road in zip(rows, roads, strict=True):
+    starts = [float(t0)] * len(roads) if np.ndim(t0) == 0 else [float(t) for t in t0]  # type: ignore[union-attr]
+    bank: dict[int, tuple[tuple[np.ndarray, np.ndarray], list[tuple[int, ISO8608BankRoad, float]]]] = {}
+    rest: list[tuple[int, Road, float]] = []
+    for row, road, start in zip(rows, roads, starts, strict=True):
         head, tail = (road.parts[0], road.parts[1:]) if isinstance(road, CompositeRoad) else (road, ())
         if isinstance(head, ISO8608BankRoad) and _one_turn(head.speed * dt, n):
             profile = head.profile_bank()  # grouped by the bank they read (one per waviness, per track)
-            bank.setdefault(id(profile[0]), (profile, []))[1].append((int(row), head))
-            rest += [(int(row), part) for part in tail]  # added below: (0 + bank) + part, as samples() sums
+            bank.setdefault(id(profile[0]), (profile, []))[1].append((int(row), head, start))
+            rest += [(int(row), part, start) for part in tail]  # added below: (0 + bank) + part, as samples() sums
         else:
-            out[row] = road.samples(t0, dt, n)
+            out[row] = road.samples(start, dt, n)
     for (height, slope), group in bank.values():
         fill = _bank_rows if len(group) >= PARALLEL_MIN_ROADS else _bank_rows_serial
-        fill(height, slope, BANK_SPACING, np.array([r.offset + 0.0 for _, r in group]),
-             np.array([r.speed * t0 for _, r in group]), np.array([r.speed * dt for _, r in group]),
-             np.array([math.sqrt(r.level) for _, r in group]), np.array([row for row, _ in group], dtype=np.int64),
-             out)
-    for row, part in rest:
-        out[row] += part.samples(t0, dt, n)
+        fill(height, slope, BANK_SPACING, np.array([r.offset + 0.0 for _, r, _ in group]),
+             np.array([r.speed * t for _, r, t in group]), np.array([r.speed * dt for _, r, _ in group]),
+             np.array([math.sqrt(r.level) for _, r, _ in group]),
+             np.array([row for row, _, _ in group], dtype=np.int64), out)
+    for row, part, start in rest:
+        out[row] += part.samples(start, dt, n)
 
 
 @dataclass(frozen=True)

@@ -146,7 +146,7 @@ def test_every_road_drives_the_simulator(road):
     assert np.isfinite(r.a_body).all() and np.abs(r.sws).max() > 0
 
 
-@pytest.mark.parametrize("t0", [0.0, -2.0])  # an episode's road, and a pre-roll's before it
+@pytest.mark.parametrize("t0", [0.0, -2.0, "each"])  # an episode's road, a pre-roll's, one start per road
 @pytest.mark.parametrize("n_roads", [3, 100])  # the serial and the parallel fill
 def test_filling_many_roads_at_once_gives_the_bits_of_each_roads_samples(n_roads, t0):
     from mr_suspension_env.roads import HarmonicRoad, ISO8608BankRoad, fill_samples
@@ -159,9 +159,11 @@ def test_filling_many_roads_at_once_gives_the_bits_of_each_roads_samples(n_roads
     roads[0] = CompositeRoad((ISO8608BankRoad("D", 15.0, 99.0), BumpRoad(0.05, 2.0, 15.0, 3.0)))
     out = np.full((n_roads + 2, 4001), np.nan)
     rows = np.arange(n_roads) + 1
-    fill_samples(roads, rows, 0.0025, out, t0)
-    for row, road in zip(rows, roads, strict=True):
-        np.testing.assert_array_equal(out[row], road.samples(t0, 0.0025, 4001))
+    # "each": a multi-corner car's wheels, each reading its track from its own time (the rear ones later)
+    starts = -rng.random(n_roads) if t0 == "each" else [t0] * n_roads
+    fill_samples(roads, rows, 0.0025, out, starts if t0 == "each" else t0)
+    for row, road, start in zip(rows, roads, starts, strict=True):
+        np.testing.assert_array_equal(out[row], road.samples(start, 0.0025, 4001))
     assert np.isnan(out[0]).all() and np.isnan(out[-1]).all()  # other rows untouched
 
 

@@ -17,7 +17,7 @@ from ..batch import BUFFER_STEPS, build_sampler, road_from_spec
 from ..config import episode_steps
 from ..contract import STOP_BOUND_G, TRAVEL_BOUND
 from ..params import GRAVITY
-from ..roads import CompositeRoad, ISO8608BankRoad, Road
+from ..roads import CompositeRoad, ISO8608BankRoad, Road, fill_samples
 from . import kernel
 from .config import ROTATION_FACTORS, build_vehicle
 from .params import FullCarParams, HalfCarParams
@@ -146,10 +146,20 @@ class VehicleBatch:
     def reset_cars(self, idx: Sequence[int], roads: Sequence[Road | tuple[Road, ...]]) -> None:
         """Start cars ``idx`` on ``roads``: at rest in static equilibrium on the heights under their wheels."""
         u0 = float(self.cfg["initial_voltage"])
+        nc, length = self.road.shape[1:]
+        every, rows, starts = [], [], []
         for i, road in zip(idx, roads, strict=True):
             corner_roads = CornerRoads.for_vehicle(self.vehicle, road, default_speed=TIME_ROAD_SPEED)
             self.roads[i] = corner_roads
-            corner_roads.fill(self.road[i], 0.0, 0.5 * self.h)
+            tracks, t0 = corner_roads.corner_roads(0.0)
+            every += tracks
+            starts += t0
+            rows += range(i * nc, (i + 1) * nc)
+        # every corner of every car in one call (CornerRoads.fill's bits): the sampler's bank roads in parallel
+        flat = self.road.view()
+        flat.shape = (self.n * nc, length)  # a view of the buffer (setting the shape never copies)
+        fill_samples(every, rows, 0.5 * self.h, flat, starts)
+        for i in idx:
             self.buf_t0[i] = 0.0
             self.states[i] = self.vehicle.initial_state(u0, self.road[i, :, 0])
             self.volts[i] = u0

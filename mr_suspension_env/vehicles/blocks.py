@@ -49,7 +49,7 @@ from ..kernel.stroke_map import bouc_wen_z, z_against_lanes, z_common
 NB, NC = 3, 4  # the layout's body DOFs and corners (the full car's)
 NX = 2 * NB + 3 * NC  # the non-stiff state: q, q̇, x_W, v_W, y
 NS = NX + NC  # its slopes and the corners' stroke rates r
-SOA_CARS = 64  # columns of W: its rows (~270 of them) then fit the L2 cache
+SOA_CARS = 64  # columns of W (~270 rows: 140 KB); 128 and 256 measured no faster
 N_CORNER_OUT = 14  # car.CORNER_OUTPUTS
 
 # Rows of W, in four groups. A car's own: the non-stiff state (q at _Q, q̇ at _QD, then x_W, v_W, y
@@ -297,6 +297,16 @@ def _save(W, n, nc, g, p):
             W[_SW + c, j] = abs(_sws(W, j, c, gc)) - stroke
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def earlier_kink(q0, q1, best, which, code):
+    """The earlier of the kink found so far (fraction ``best`` of the piece, ``which``) and the zero of a
+    quantity that goes from q0 at the piece's start to q1 at its end, taken as linear in time, if it
+    changes sign there (then ``code`` names it). Selects, no branches: the block path's loops stay SIMD."""
+    t = q0 / (q0 - q1)
+    first = q0 * q1 < 0.0 and t < best
+    return (t if first else best), (code if first else which)
+
+
 @njit(cache=True, error_model="numpy")
 def _first_kink(W, j, nc, g, p, lift_off):
     """(fraction of the piece, which) of the first kink column j's piece crosses, or (2, −1): the one-car
@@ -315,10 +325,7 @@ def _first_kink(W, j, nc, g, p, lift_off):
                 q0, q1 = W[_ST + c, j], p[c, P_FSTATIC] + W[_TIRE + c, j]
             else:
                 q0, q1 = W[_SW + c, j], abs(_sws(W, j, c, gc)) - p[c, P_STROKE]
-            if q0 * q1 < 0.0:
-                t = q0 / (q0 - q1)
-                if t < best:
-                    best, which = t, 3 * c + kind
+            best, which = earlier_kink(q0, q1, best, which, 3 * c + kind)
     return best, which
 
 
@@ -342,10 +349,7 @@ def _kinks(W, n, nc, g, p, lift_off):
                     q0, q1 = W[_ST + c, j], fs + W[_TIRE + c, j]
                 else:
                     q0, q1 = W[_SW + c, j], abs(_sws(W, j, c, gc)) - stroke
-                t = q0 / (q0 - q1)
-                earlier = q0 * q1 < 0.0 and t < W[_KT, j]
-                W[_KT, j] = t if earlier else W[_KT, j]
-                W[_KW, j] = 3.0 * c + kind if earlier else W[_KW, j]
+                W[_KT, j], W[_KW, j] = earlier_kink(q0, q1, W[_KT, j], W[_KW, j], 3.0 * c + kind)
 
 
 @njit(cache=True, error_model="numpy")

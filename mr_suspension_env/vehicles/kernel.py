@@ -37,7 +37,7 @@ from ..kernel.layout import KIND_MR, P_FSTATIC, P_KIND, P_LIFTOFF, P_SIGMA, P_ST
 from ..kernel.rates import coefficients, contact, hoisted, road_quadratic, road_rates, suspension_forces
 from ..kernel.stroke_map import bouc_wen_z
 from . import blocks
-from .blocks import N_CORNER_OUT
+from .blocks import N_CORNER_OUT, earlier_kink
 
 PARALLEL_MIN_CARS = 64  # below this, one car at a time here; from it on, blocks of cars on all cores (``blocks``)
 
@@ -193,10 +193,7 @@ def _first_kink(x, r1, g, p, nb, nc, lift_off, w):
                 q0, q1 = w[_ST, c], p[c, P_FSTATIC] + w[_TIRE, c]
             else:
                 q0, q1 = w[_SW, c], abs(_sws(x, g, nb, nc, c)) - p[c, P_STROKE]
-            if q0 * q1 < 0.0:
-                t = q0 / (q0 - q1)
-                if t < best:
-                    best, which = t, 3 * c + kind
+            best, which = earlier_kink(q0, q1, best, which, 3 * c + kind)
     return best, which
 
 

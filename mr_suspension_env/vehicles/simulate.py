@@ -78,6 +78,11 @@ class CornerRoads:
         for c, (k, d) in enumerate(zip(self.track_of, self.delays, strict=True)):
             out[c] = self.tracks[k].samples(t0 - d, dt, n)
 
+    def corner_roads(self, t0: float) -> tuple[list[Road], list[float]]:
+        """Each corner's road and the time it reads it from at t0: :meth:`fill` as arguments of
+        ``roads.fill_samples``, which fills many cars' corners at once with the same bits."""
+        return [self.tracks[k] for k in self.track_of], [t0 - d for d in self.delays]
+
 
 @dataclass(frozen=True)
 class VehicleResult:
