@@ -413,11 +413,20 @@ def _record(o, W, j, g, p, nb, nc):
             xb += g[c, k] * W[_Q + k, j]
             vb += g[c, k] * W[_QD + k, j]
             ab += g[c, k] * W[_S1 + _QD + k, j]
-        xw, vw, tire = W[_XW + c, j], W[_VW + c, j], W[_TIRE + c, j]
-        vals = (ab, vb, xw, vw, W[_S1 + _VW + c, j], xb - xw, vb - vw, tire, W[_FD + c, j], W[_STOP + c, j],
-                1.0 if tire <= -p[c, P_FSTATIC] else 0.0, W[_U + c, j], W[_Z + c, j], W[_Y + c, j])
-        for kk in range(N_CORNER_OUT):
-            o[b + kk * nc + c] = vals[kk]
+        corner_record(o, b, nc, c, (ab, vb, xb), (W[_XW + c, j], W[_VW + c, j], W[_S1 + _VW + c, j]),
+                      W[_TIRE + c, j], W[_FD + c, j], W[_STOP + c, j], p[c, P_FSTATIC], W[_U + c, j], W[_Z + c, j],
+                      W[_Y + c, j])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def corner_record(o, b, nc, c, body, wheel, tire, fd, stop, f_static, u, z, y):
+    """Corner c's entries of the record ``o`` (``car.CORNER_OUTPUTS``, from column b, nc corners): body =
+    its body point's (a, v, x), wheel = (x_W, v_W, a_W); both kernel paths write it so."""
+    ab, vb, xb = body
+    xw, vw, aw = wheel
+    vals = (ab, vb, xw, vw, aw, xb - xw, vb - vw, tire, fd, stop, 1.0 if tire <= -f_static else 0.0, u, z, y)
+    for kk in range(N_CORNER_OUT):
+        o[b + kk * nc + c] = vals[kk]
 
 
 @njit(cache=True, error_model="numpy")

@@ -37,7 +37,7 @@ from ..kernel.layout import KIND_MR, P_FSTATIC, P_KIND, P_LIFTOFF, P_SIGMA, P_ST
 from ..kernel.rates import coefficients, contact, hoisted, road_quadratic, road_rates, suspension_forces
 from ..kernel.stroke_map import bouc_wen_z
 from . import blocks
-from .blocks import N_CORNER_OUT, earlier_kink
+from .blocks import corner_record, earlier_kink
 
 PARALLEL_MIN_CARS = 64  # below this, one car at a time here; from it on, blocks of cars on all cores (``blocks``)
 
@@ -272,10 +272,8 @@ def _record(o, x, k, z, u, fd, stop, tire, g, p, nb, nc):
             xb += g[c, j] * x[j]
             vb += g[c, j] * x[nb + j]
             ab += g[c, j] * k[nb + j]
-        vals = (ab, vb, x[ow + c], x[ov + c], k[ov + c], xb - x[ow + c], vb - x[ov + c], tire[c], fd[c], stop[c],
-                1.0 if tire[c] <= -p[c, P_FSTATIC] else 0.0, u[c], z[c], x[oy + c])
-        for kk in range(N_CORNER_OUT):
-            o[b + kk * nc + c] = vals[kk]
+        corner_record(o, b, nc, c, (ab, vb, xb), (x[ow + c], x[ov + c], k[ov + c]), tire[c], fd[c], stop[c],
+                      p[c, P_FSTATIC], u[c], z[c], x[oy + c])
 
 
 @njit(cache=True, error_model="numpy")

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..checks import finite_number
-from ..roads import CompositeRoad, Road
+from ..roads import CompositeRoad, Road, fill_samples
 from ..simulate import SimulationDiverged
 from . import kernel
 from .car import Vehicle
@@ -74,13 +74,12 @@ class CornerRoads:
 
     def fill(self, out: np.ndarray, t0: float, dt: float) -> None:
         """``out`` (corners × n) gets the heights at t0, t0 + dt, …"""
-        n = out.shape[1]
-        for c, (k, d) in enumerate(zip(self.track_of, self.delays, strict=True)):
-            out[c] = self.tracks[k].samples(t0 - d, dt, n)
+        tracks, starts = self.corner_roads(t0)
+        fill_samples(tracks, range(len(tracks)), dt, out, starts)
 
     def corner_roads(self, t0: float) -> tuple[list[Road], list[float]]:
-        """Each corner's road and the time it reads it from at t0: :meth:`fill` as arguments of
-        ``roads.fill_samples``, which fills many cars' corners at once with the same bits."""
+        """Each corner's road and the time it reads it from at t0 (the rear a wheelbase later): the
+        arguments of ``roads.fill_samples``, which fills many cars' corners in one call."""
         return [self.tracks[k] for k in self.track_of], [t0 - d for d in self.delays]
 
 
