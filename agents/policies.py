@@ -33,12 +33,14 @@ class TrainedPolicy:
     .npz) with its VecNormalize observation statistics, behind the same ``predict`` as the baselines.
     A run trained with ``frame_stack: k`` acts on its last k normalised observations, stacked as SB3's ``VecFrameStack``
     stacks them (zeros before the first); :meth:`begin_episodes` (``rollout.run_episodes`` calls it)
-    clears the stack for new episodes, as does a change of batch size."""
+    clears the stack for new episodes, as does a change of batch size. A recurrent model (``recurrentppo``)
+    carries its LSTM state from one ``predict`` to the next the same way: cleared by :meth:`begin_episodes`
+    or a change of batch size."""
 
     damper = "mr"
 
     def __init__(self, run_dir: Path, observation_dim: int) -> None:
-        from .training import ALGOS, BEST_NORMALIZE, CHECKPOINT_NORMALIZE, _algo_class
+        from .training import ALGOS, BEST_NORMALIZE, CHECKPOINT_NORMALIZE, RECURRENT_ALGOS, _algo_class
 
         self.run_dir = run_dir
         info_path = run_dir / "run_info.json"
@@ -58,6 +60,8 @@ class TrainedPolicy:
             raise EvaluationError(f"{model_path}: cannot load the model ({type(exc).__name__}: {exc})") from None
         self.frame_stack = int(info["hyperparameters"].get("frame_stack", 1))
         self._stack: np.ndarray | None = None
+        self.recurrent = algo in RECURRENT_ALGOS
+        self._memory: tuple[Any, int] | None = None  # a recurrent model's LSTM state and its batch size
         shape = self.model.observation_space.shape
         if shape != (observation_dim * self.frame_stack,):
             stacked = f" × {self.frame_stack} stacked" if self.frame_stack > 1 else ""
@@ -79,8 +83,9 @@ class TrainedPolicy:
         self.observation_config: dict[str, Any] = {}
 
     def begin_episodes(self, venv=None) -> None:
-        """New episodes start: the observation history (``frame_stack``) is cleared."""
+        """New episodes start: the observation history (``frame_stack``, a recurrent model's state) is cleared."""
         self._stack = None
+        self._memory = None
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         obs = self.normalizer.normalize_obs(observation) if self.normalizer is not None else observation
@@ -92,6 +97,14 @@ class TrainedPolicy:
             self._stack = np.roll(self._stack, -width, axis=-1)  # the oldest observation out, as VecFrameStack
             self._stack[..., -width:] = obs
             obs = self._stack
+        if self.recurrent:
+            batch = np.shape(obs)[0] if np.ndim(obs) > 1 else 1
+            fresh = self._memory is None or self._memory[1] != batch
+            starts = np.full(batch, fresh)
+            action, lstm = self.model.predict(obs, state=None if fresh else self._memory[0], episode_start=starts,
+                                              deterministic=True)
+            self._memory = (lstm, batch)
+            return action, None
         return self.model.predict(obs, deterministic=True)
 
 

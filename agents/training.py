@@ -39,7 +39,10 @@ ENV_IDS = (*TASKS, *VEHICLE_TASKS)  # the tasks a config file may have a section
 # dropped; CrossQ: batch-normalised critics without target networks). dagger: imitation of the preview
 # MPC (``imitation``), a PPO policy.
 # residual: a network added to a tuned classic law's command, searched by CMA-ES (``residual``).
-ALGOS = ("ppo", "sac", "tqc", "crossq", "dagger", "residual")
+# recurrentppo: sb3-contrib's PPO with an LSTM in the actor and the critic (policy MlpLstmPolicy): the
+# policy carries its own memory of the observations, the recurrent lever of the learned-controller study.
+ALGOS = ("ppo", "sac", "tqc", "crossq", "dagger", "residual", "recurrentppo")
+RECURRENT_ALGOS = ("recurrentppo",)
 PROJECT_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "env_config", "eval_freq", "eval_episodes",
                 "checkpoint_freq", "action_low", "frame_stack"}
 # Validation roads: training-sampler roads drawn with this seed. The evaluation suite uses independent
@@ -58,7 +61,7 @@ class ConfigError(ValueError):
 
 
 def _algo_class(algo: str):
-    from sb3_contrib import TQC, CrossQ
+    from sb3_contrib import TQC, CrossQ, RecurrentPPO
     from stable_baselines3 import PPO, SAC
 
     if algo not in ALGOS:
@@ -66,7 +69,13 @@ def _algo_class(algo: str):
     from .residual import ResidualModel
 
     # DAgger fits a PPO policy: PPO's loaders load it; a residual search saves a numpy model of its own
-    return {"ppo": PPO, "sac": SAC, "tqc": TQC, "crossq": CrossQ, "dagger": PPO, "residual": ResidualModel}[algo]
+    return {"ppo": PPO, "sac": SAC, "tqc": TQC, "crossq": CrossQ, "dagger": PPO, "residual": ResidualModel,
+            "recurrentppo": RecurrentPPO}[algo]
+
+
+def policy_name(algo: str) -> str:
+    """The SB3 policy an algorithm's configs must name (and the default when they name none)."""
+    return "MlpLstmPolicy" if algo in RECURRENT_ALGOS else "MlpPolicy"
 
 
 def default_config_path(algo: str) -> Path:
@@ -130,6 +139,8 @@ def check_hyperparameters(algo: str, hp: Mapping[str, Any], source: str, env_id:
             raise ConfigError(f"{source}: normalize has unknown key(s) {sorted(bad)}")
     elif not isinstance(norm, bool):
         raise ConfigError(f"{source}: normalize must be true, false or a mapping of VecNormalize options, got {norm!r}")
+    if "policy" in hp and hp["policy"] != policy_name(algo):
+        raise ConfigError(f"{source}: policy must be {policy_name(algo)!r} for {algo}, got {hp['policy']!r}")
     for key, value in hp.items():
         kind = VALUE_KINDS.get(key)
         if kind is not None and not _value_ok(kind, value):
@@ -166,14 +177,14 @@ VALUE_KINDS = {
     "target_update_interval": "count",
     "gamma": "unit", "gae_lambda": "unit", "tau": "unit", "learning_rate": "rate", "clip_range": "rate",
     "ent_coef": "ent_coef", "vf_coef": "non_negative", "max_grad_norm": "rate", "action_low": "number",
-    "policy": "policy", "normalize_advantage": "bool", "use_sde": "bool",
+    "normalize_advantage": "bool", "use_sde": "bool",
 }
 KIND_TEXT = {
     "count": "a positive integer", "count_or_zero": "a non-negative integer",
     "gradient_steps": "a positive integer or -1", "unit": "a number in (0, 1]",
     "rate": "a positive number or a schedule 'lin_<positive number>'", "non_negative": "a non-negative number",
     "ent_coef": "a non-negative number, 'auto' or 'auto_<initial value>'", "number": "a finite number",
-    "policy": "'MlpPolicy'", "bool": "true or false",
+    "bool": "true or false",
 }
 
 
@@ -205,8 +216,6 @@ def _value_ok(kind: str, value: Any) -> bool:
         return is_number(value) and value >= 0
     if kind == "number":
         return value is None or is_number(value)
-    if kind == "policy":
-        return value == "MlpPolicy"
     return isinstance(value, bool)
 
 
@@ -441,8 +450,8 @@ def build_model(setup: RunSetup, train_env, verbose: int = 0):
     hp, run = setup.hp, setup.run
     kwargs = {k: _schedule(v) for k, v in hp.items() if k not in PROJECT_KEYS}
     try:
-        model = cls(hp.get("policy", "MlpPolicy"), train_env, seed=setup.seed, device="cpu", verbose=verbose,
-                    tensorboard_log=str(run / "tensorboard"), **kwargs)
+        model = cls(hp.get("policy", policy_name(setup.algo)), train_env, seed=setup.seed, device="cpu",
+                    verbose=verbose, tensorboard_log=str(run / "tensorboard"), **kwargs)
     except (AssertionError, TypeError, ValueError) as exc:  # SB3 checks some values only here
         raise ConfigError(f"{setup.algo} rejected the hyperparameters: {exc}") from None
     write_record(setup)

@@ -239,6 +239,34 @@ def test_a_frame_stacked_run_is_evaluated_on_the_history_it_was_trained_on(tmp_p
         train("ppo", hyperparameters={**hp, "frame_stack": 0}, run_dir=tmp_path / "bad", progress_bar=False)
 
 
+def test_a_recurrent_run_carries_its_memory_and_is_evaluated_as_it_was_validated(tmp_path):
+    """``recurrentppo`` (configs/recurrentppo.yml): TrainedPolicy carries the LSTM state from step to step
+    and clears it for new episodes, so the benchmark's rollout reproduces the recorded validation return."""
+    from agents.policies import TrainedPolicy
+    from agents.shipping import validation_return
+    from agents.training import load_hyperparameters, train
+
+    hp = {**load_hyperparameters("recurrentppo"), "n_timesteps": 256, "n_envs": 2, "n_steps": 128,
+          "batch_size": 128, "n_epochs": 1, "eval_freq": 256, "eval_episodes": 2}
+    summary = train("recurrentppo", hyperparameters=hp, run_dir=tmp_path / "lstm", progress_bar=False)
+    assert validation_return(tmp_path / "lstm") == pytest.approx(summary["best_validation_return"], rel=1e-6)
+    policy = TrainedPolicy(tmp_path / "lstm", 6)
+    ones, fives = np.ones((2, 6), np.float32), np.full((2, 6), 5.0, np.float32)
+
+    def memory_after(*observations):
+        policy.begin_episodes()
+        for obs in observations:
+            action, _ = policy.predict(obs)
+        assert action.shape == (2, 1)
+        return np.concatenate([np.ravel(h) for pair in policy._memory[0] for h in pair])
+
+    assert np.array_equal(memory_after(ones, ones), memory_after(ones, ones))  # begin_episodes forgets
+    assert not np.array_equal(memory_after(fives, ones), memory_after(ones, ones))  # the state holds the past
+    with pytest.raises(ConfigError, match="MlpLstmPolicy"):
+        train("recurrentppo", hyperparameters={**hp, "policy": "MlpPolicy"}, run_dir=tmp_path / "bad",
+              progress_bar=False)
+
+
 def test_the_discount_ablation_is_ppo_yml_with_another_gamma_and_preview_ppo_shares_its_settings():
     from agents.training import load_hyperparameters
 
