@@ -24,6 +24,24 @@ ISO8608_N0 = 0.1  # cycle/m, reference spatial frequency
 ISO8608_BAND = (0.011, 2.83)  # cycle/m, the band the standard's classification covers
 
 
+_GRID_BLOCK = 64  # samples per anchor of HarmonicRoad.output_samples
+
+
+@njit(cache=True, error_model="numpy")
+def _angle_addition(t0, dt, w, a, out):
+    """out[b·m + i] = a·sin(θ_b + iφ) = a·sin θ_b·cos iφ + a·cos θ_b·sin iφ, θ_b = w·(t0 + b·m·dt), φ = w·dt,
+    m = :data:`_GRID_BLOCK`: a loop over i that compiles to SIMD."""
+    m = _GRID_BLOCK
+    c, s = np.empty(m), np.empty(m)
+    for i in range(m):
+        c[i], s[i] = math.cos(i * dt * w), math.sin(i * dt * w)
+    for b in range(out.size // m):
+        theta = (b * (m * dt) + t0) * w
+        sb, cb = a * math.sin(theta), a * math.cos(theta)
+        for i in range(m):
+            out[b * m + i] = sb * c[i] + cb * s[i]
+
+
 # Sizes beyond any road a car drives: refused up front, so an absurd value gets a message naming it
 # instead of an overflow, a hang in a stiff solver, or an allocation of terabytes.
 MAX_ROAD_HEIGHT = 10.0  # m, |amplitude| or |height| of a road feature
@@ -43,6 +61,11 @@ class Road:
     def samples(self, t0: float, dt: float, n: int) -> np.ndarray:
         """Heights at t0, t0 + dt, …, t0 + (n−1)·dt (roads with a faster path override this)."""
         return self.position(t0 + np.arange(n) * dt)
+
+    def output_samples(self, t0: float, dt: float, n: int) -> np.ndarray:
+        """The heights of :meth:`samples` for a record, not for the integrator: a road may give them
+        faster to within rounding (``HarmonicRoad``); by default they are :meth:`samples` itself."""
+        return self.samples(t0, dt, n)
 
 
 def fill_samples(roads: Sequence[Road], rows: Sequence[int], dt: float, out: np.ndarray,
@@ -96,6 +119,16 @@ class HarmonicRoad(Road):
         np.sin(x, out=x)
         x *= self.amplitude
         return x
+
+    def output_samples(self, t0: float, dt: float, n: int) -> np.ndarray:
+        """:meth:`samples` by angle addition, to within the rounding of the phase θ = 2πf·t (a few ulp of
+        θ times the amplitude; each way rounds θ differently): sin(θ_b + iφ) = sin θ_b·cos iφ + cos θ_b·sin iφ
+        over blocks of :data:`_GRID_BLOCK` samples, so that 2·(n / block + block) sines replace n. ``simulate()``'s 1 ms
+        output between its 5 ms substeps reads its road heights here; the integrator's stay those of
+        :meth:`samples`, bit for bit."""
+        out = np.empty(-(-n // _GRID_BLOCK) * _GRID_BLOCK)
+        _angle_addition(float(t0), float(dt), 2 * np.pi * self.frequency, self.amplitude, out)
+        return out[:n]
 
     def velocity(self, t: np.ndarray) -> np.ndarray:
         w = 2 * np.pi * self.frequency

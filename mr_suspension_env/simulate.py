@@ -79,12 +79,14 @@ def substeps(interval: float, max_substep: float) -> int:
     return max(1, math.ceil(interval / max_substep - 1e-9))
 
 
-def outputs_per_substep(volts: np.ndarray, dt: float, longest: float) -> int:
+def outputs_per_substep(volts: np.ndarray, dt: float, longest: float, constant: bool | None = None) -> int:
     """How many output intervals of ``dt`` one substep spans when the output is finer than the substep
     must be: the most k with k·dt ≤ ``longest`` that divides the run into whole substeps over each of
-    which the command ``volts`` (one per output interval) is held. 1: a substep per output interval."""
+    which the command ``volts`` (one per output interval) is held. 1: a substep per output interval.
+    ``constant``: whether the command is one value throughout, when the caller knows (None: tested)."""
     n = volts.size
-    constant = bool((volts == volts[0]).all())  # one test instead of one per k tried
+    if constant is None:
+        constant = bool((volts == volts[0]).all())  # one test instead of one per k tried
     for k in range(min(n, int(longest / dt * (1.0 + 1e-9))), 1, -1):
         if n % k == 0 and (constant or (volts.reshape(-1, k) == volts[::k, None]).all()):
             return k
@@ -125,10 +127,12 @@ def simulate(
     n = round(duration / dt)
     if n < 1 or not math.isclose(n * dt, duration, rel_tol=1e-9, abs_tol=1e-12):
         raise ValueError(f"duration ({duration!r}) must be a whole number of dt ({dt!r}) intervals")
+    # the command held from each output sample on, the last one held at the end: volts is its first n
+    constant = car.damper == "passive" or np.ndim(voltage) == 0
     if car.damper == "passive":
-        volts = np.zeros(n)  # the passive damper ignores the command
-    elif np.ndim(voltage) == 0:
-        volts = np.full(n, car.mr.check_voltage(voltage))  # type: ignore[arg-type]
+        command = np.zeros(n + 1)  # the passive damper ignores the command
+    elif constant:
+        command = np.full(n + 1, car.mr.check_voltage(voltage))  # type: ignore[arg-type]
     else:
         volts = np.asarray(voltage, dtype=float)
         if volts.shape != (n,):
@@ -136,17 +140,20 @@ def simulate(
         bad = ~np.isfinite(volts) | (volts < car.v_min) | (volts > car.v_max)
         if bad.any():
             raise ValueError(f"voltage must be finite and within [{car.v_min}, {car.v_max}] V, got {volts[bad][0]!r}")
+        command = np.append(volts, volts[-1])
+    volts = command[:n]
     m = substeps(dt, max_substep)
     car.check_substep(dt / m, f"max_substep ({max_substep!r} s, with dt {dt!r} s)")
     # Output finer than the substep needs to be: integrate at the longest stable substep (up to
     # max_substep) and sample in between from RK4's continuous extension (kernel.dense).
-    k = outputs_per_substep(volts, dt, min(max_substep, stable_substep(car))) if m == 1 else 1
+    k = outputs_per_substep(volts, dt, min(max_substep, stable_substep(car)), constant) if m == 1 else 1
     params = car.packed
     state = car.initial_state(volts[0])[None, :]
     rec = np.empty((1, n + 1, kernel.N_OUT))
     if k > 1:
-        x_road = road.samples(0.0, dt, n + 1)
         xr = road_samples(road, 0.0, k * dt, 1, n // k)
+        x_road = road.output_samples(0.0, dt, n + 1)  # between the substeps; at their ends the integrator's own
+        x_road[::k] = xr[::2]
         kernel.observe(state, xr[None, :3], k * dt, params, rec[:, 0])
         bad_at = rollout_dense(state[0], volts[::k], xr, x_road, k * dt, k, params, rec[0, 1:]) * k
     else:
@@ -161,8 +168,10 @@ def simulate(
             f"last finite state [x_B, v_B, x_W, v_W, y, z, U] = {state[0].tolist()}"
         )
     out = dict(zip(kernel.OUTPUT_NAMES, rec[0].T, strict=True))
+    t = np.arange(n + 1, dtype=float)
+    t *= dt  # in place: the bits of np.arange(n + 1) * dt
     return SimulationResult(
-        t=np.arange(n + 1) * dt,
+        t=t,
         x_road=x_road,
         x_body=out["x_body"],
         v_body=out["v_body"],
@@ -173,7 +182,7 @@ def simulate(
         dtl=out["dtl"],
         damper_force=out["damper_force"],
         sws_rate=out["sws_rate"],
-        voltage_command=np.append(volts, volts[-1]),
+        voltage_command=command,
         voltage_filtered=out["voltage_filtered"],
         y=out["y"],
         z=out["z"],

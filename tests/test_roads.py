@@ -178,3 +178,14 @@ def test_a_bank_road_longer_than_the_bank_repeats_it():
     per = int(bank / (50.0 * dt))
     assert np.isfinite(x).all()
     np.testing.assert_allclose(x[per + 5], road.samples((per + 5) * dt, dt, 1)[0], atol=1e-12)
+
+
+@pytest.mark.parametrize(("t0", "dt", "n"),
+                         [(0.0, 0.001, 5001), (3.3, 0.0007, 777), (0.0, 0.001, 1), (12.5, 0.01, 129)])
+def test_harmonic_output_samples_are_its_samples_to_the_rounding_of_the_phase(t0, dt, n):
+    road = HarmonicRoad(0.1, 1.7)
+    exact = road.samples(t0, dt, n)
+    fast = road.output_samples(t0, dt, n)
+    phase = 2 * np.pi * road.frequency * (t0 + (n - 1) * dt)
+    assert fast.shape == (n,)
+    np.testing.assert_allclose(fast, exact, rtol=0, atol=8 * np.finfo(float).eps * (phase + 1) * road.amplitude)

@@ -128,6 +128,16 @@ def test_output_between_substeps_keeps_the_substep_ends_bit_for_bit(car):
     np.testing.assert_array_equal(fine.x_road, road.samples(0.0, 0.001, 2001))
 
 
+def test_harmonic_output_between_substeps_reads_the_road_to_rounding_and_the_ends_bit_for_bit():
+    # HarmonicRoad.output_samples (angle addition) between the substeps; the substep ends are the
+    # integrator's own road heights, as in a run sampled at the substeps
+    road = HarmonicRoad(0.1, 1.0)
+    fine, coarse = simulate(road, QuarterCar(), 2.0, 5.0, 0.001), simulate(road, QuarterCar(), 2.0, 5.0, 0.005)
+    np.testing.assert_array_equal(fine.x_road[::5], coarse.x_road)
+    np.testing.assert_allclose(fine.x_road, road.position(fine.t), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(fine.dtl, 160000 * (fine.x_road - fine.x_wheel), rtol=1e-9, atol=1e-9)
+
+
 def test_a_command_changing_every_output_interval_sets_the_substep():
     # The command is held over a substep, so one that changes every 1 ms is integrated at 1 ms.
     road = ISO8608Road("C", speed=20.0, duration=1.0, seed=2)
