@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The learned-controller study (run by scripts/run.sh; alone: bash scripts/learned.sh after bash scripts/setup.sh).
-# Five training seeds each of PPO and of the CMA-ES residual on the hybrid law (sensors only, MRQuarterCar-v0)
-# and of DAgger on the preview MPC on MRQuarterCarPreview-v0 and -v1 (sensors + 25 road heights ahead);
+# Five training seeds each of PPO and of the CMA-ES residual on the hybrid law (sensors only, MRQuarterCar-v0;
+# the residual on -v1 too) and of DAgger on the preview MPC on MRQuarterCarPreview-v0 and -v1 (sensors + 25 road
+# heights ahead);
 # benchmarked with the classic laws and the oracle on the evaluation suite (out/learned/, out/learned_v1/,
 # the sensors-only learners alone in out/learned_sensors/) and on roads the suite never shows
 # (out/learned_unseen/, out/learned_sensors_unseen/); the best seed of each shipped to models/ (python -m
@@ -45,12 +46,18 @@ if [ "$QUICK" = 0 ]; then
 fi
 $PY train.py --algo dagger --env-id MRQuarterCarPreview-v1 --seeds "${SEEDS[@]}" \
   --run-dir runs/dagger_preview_v1_seeds --force "${DAGGER_STEPS[@]}"
+$PY train.py --algo residual --env-id MRQuarterCar-v1 --seeds "${SEEDS[@]}" --run-dir runs/residual_v1_seeds \
+  --force "${RESIDUAL_STEPS[@]}"
 # PPO on v1 (sensors only) comes from the main job (scripts/run.sh) when it has run
-PPO_V1=()
-[ -d runs/ppo_v1_seed0 ] && PPO_V1=(runs/ppo_v1_seed0)
-$PY evaluate.py --model v1 --policies "${LAWS[@]}" "${PPO_V1[@]}" runs/dagger_preview_v1_seeds oracle \
+SENSORS_V1=(runs/residual_v1_seeds)
+[ -d runs/ppo_v1_seed0 ] && SENSORS_V1+=(runs/ppo_v1_seed0)
+$PY evaluate.py --model v1 --policies "${LAWS[@]}" "${SENSORS_V1[@]}" runs/dagger_preview_v1_seeds oracle \
   --out out/learned_v1 --force --no-progress --workers 2
+$PY evaluate.py --model v1 --policies "${LAWS[@]}" "${SENSORS_V1[@]}" oracle --out out/learned_sensors_v1 --force \
+  --no-progress
 if [ "$QUICK" = 0 ]; then
   $PY -m agents.shipping runs/dagger_preview_v1_seeds --name dagger_MRQuarterCarPreview-v1 \
     --metrics out/learned_v1/metrics.json --force
+  $PY -m agents.shipping runs/residual_v1_seeds --name residual_MRQuarterCar-v1 --metrics out/learned_v1/metrics.json \
+    --force
 fi

@@ -179,8 +179,10 @@ def _learned(out: Path, runs: Path) -> None:
     note = ("`train.py --algo ppo|residual --seeds 0 1 2 3 4` and `train.py --algo dagger --env-id "
             "MRQuarterCarPreview-v0 --seeds 0 1 2 3 4` (scripts/learned.sh); validation returns on the 16 validation "
             "roads")
-    v1 = {"DAgger on the preview MPC, v1": runs / "dagger_preview_v1_seeds"}
-    (docs / "learned_training.md").write_text(_stamp(note + "; v1: `--env-id MRQuarterCarPreview-v1`")
+    v1 = {"CMA-ES residual on the hybrid law (sensors), v1": runs / "residual_v1_seeds",
+          "DAgger on the preview MPC, v1": runs / "dagger_preview_v1_seeds"}
+    (docs / "learned_training.md").write_text(_stamp(note + "; v1: `--env-id MRQuarterCar-v1` (residual) and "
+                                                     "`--env-id MRQuarterCarPreview-v1` (DAgger)")
                                               + "MRQuarterCar-v0's car:\n\n" + curve_table(sets, refs)
                                               + "\nMRQuarterCar-v1's car:\n\n"
                                               + curve_table(v1, reference_returns(v1[next(iter(v1))])))
@@ -188,7 +190,8 @@ def _learned(out: Path, runs: Path) -> None:
              ("Roads the suite never shows (`configs/eval_unseen.yml`), v0's car", "learned_unseen", None),
              ("The evaluation suite, MRQuarterCar-v1's car", "learned_v1", "report_learned_v1.md"),
              ("Sensors only (no preview): the evaluation suite, v0's car", "learned_sensors", None),
-             ("Sensors only (no preview): roads the suite never shows, v0's car", "learned_sensors_unseen", None)]
+             ("Sensors only (no preview): roads the suite never shows, v0's car", "learned_sensors_unseen", None),
+             ("Sensors only (no preview): the evaluation suite, v1's car", "learned_sensors_v1", None)]
     text = ""
     for title, folder, copy in parts:
         report = (out / folder / "report.md").read_text()
@@ -198,7 +201,8 @@ def _learned(out: Path, runs: Path) -> None:
             (ROOT / "docs" / "benchmark" / copy).write_text(report)
     note = ("`evaluate.py ... --out out/learned`, `evaluate.py --suite configs/eval_unseen.yml ... --out "
             "out/learned_unseen`, `evaluate.py --model v1 ... --out out/learned_v1` and the same without the preview "
-            "learners, `--out out/learned_sensors` and `out/learned_sensors_unseen` (scripts/learned.sh)")
+            "learners, `--out out/learned_sensors`, `out/learned_sensors_unseen` and `out/learned_sensors_v1` "
+            "(scripts/learned.sh)")
     (docs / "learned.md").write_text(_stamp(note) + text.rstrip("\n") + "\n")
 
 
