@@ -4,9 +4,9 @@
 # the residual on -v1 too) and of DAgger on the preview MPC on MRQuarterCarPreview-v0 and -v1 (sensors + 25 road
 # heights ahead);
 # benchmarked with the classic laws and the oracle on the evaluation suite (out/learned/, out/learned_v1/,
-# the sensors-only learners alone in out/learned_sensors/) and on roads the suite never shows
+# the sensors-only learners alone in out/learned_sensors/ and out/learned_sensors_v1/) and on roads the suite never shows
 # (out/learned_unseen/, out/learned_sensors_unseen/); the best seed of each shipped to models/ (python -m
-# agents.shipping). About 130 min on a 2-core machine (PPO 5 × 2 min, residual 5 × 2 min, DAgger 2 × 5 ×
+# agents.shipping). About 145 min on a 2-core machine (PPO 5 × 2 min, residual 2 × 5 × 2.4 min, DAgger 2 × 5 ×
 # 5.5 min, the benchmarks the rest, the oracle of each car ~10-15 of them until it is cached). --quick: tiny
 # budgets, for a look (it does not ship models).
 set -euo pipefail

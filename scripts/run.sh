@@ -5,9 +5,9 @@
 # shipped to models/). Outputs: out/paper/, runs/, out/benchmark/report.md, out/benchmark_v1/report.md,
 # out/learned/report.md, models/, and the README tables made from them (docs/results/, spliced into
 # README.md by scripts/results.py).
-#   bash scripts/run.sh           full budgets (about 180 minutes on a clean 2-core machine, set-up included;
+#   bash scripts/run.sh           full budgets (about 195 minutes on a clean 2-core machine, set-up included;
 #                                 the oracle rows take about 30 of them the first time, then come from the
-#                                 cache; the learned-controller study about 130)
+#                                 cache; the learned-controller study about 145)
 #   bash scripts/run.sh --quick   small training budgets (the benchmark rows as above), for a look
 set -euo pipefail
 cd "$(dirname "$0")/.."
