@@ -34,6 +34,7 @@ from .training import (
     BEST_NORMALIZE,
     VALIDATION_SEED,
     ConfigError,
+    InterruptFlag,
     RunSetup,
     _atomic_save,
     vector_env_class,
@@ -175,31 +176,34 @@ def run_dagger(setup: RunSetup, log: Callable[[str], None] | None = None) -> dic
     ys: list[np.ndarray] = []
     learner = None
     best, history, curve = -math.inf, [], []
-    for k in range(rounds):
-        xn, yn = _collect(setup, cfg, learner, round_seed(setup.seed, k))
-        xs.append(xn)
-        ys.append(yn)
-        x, y = np.concatenate(xs), np.concatenate(ys)  # every label so far: DAgger's aggregate
-        learner, loss = _fit(setup, cfg, x, y, k)
-        returns = episode_returns(learner, cfg, setup.eval_episodes, VALIDATION_SEED)
-        value = float(np.mean(returns))
-        curve.append(returns)
-        history.append({"round": k, "labels": len(x), "loss": loss, "validation_return": value,
-                        "seconds": time.perf_counter() - start})
-        if log is not None:
-            log(f"dagger round {k}: {len(x)} labels, loss {loss:.4f} V², validation return {value:.1f}")
-        if value > best:
-            best = value
-            _atomic_save(learner.model.save, run / "best_model.zip")
-            _atomic_save(learner.normalizer.save, run / BEST_NORMALIZE)
+    with InterruptFlag() as stop:  # Ctrl-C: stop after the round under way (the first round always ends)
+        for k in range(rounds):
+            if stop.requested:
+                break
+            xn, yn = _collect(setup, cfg, learner, round_seed(setup.seed, k))
+            xs.append(xn)
+            ys.append(yn)
+            x, y = np.concatenate(xs), np.concatenate(ys)  # every label so far: DAgger's aggregate
+            learner, loss = _fit(setup, cfg, x, y, k)
+            returns = episode_returns(learner, cfg, setup.eval_episodes, VALIDATION_SEED)
+            value = float(np.mean(returns))
+            curve.append(returns)
+            history.append({"round": k, "labels": len(x), "loss": loss, "validation_return": value,
+                            "seconds": time.perf_counter() - start})
+            if log is not None:
+                log(f"dagger round {k}: {len(x)} labels, loss {loss:.4f} V², validation return {value:.1f}")
+            if value > best:
+                best = value
+                _atomic_save(learner.model.save, run / "best_model.zip")
+                _atomic_save(learner.normalizer.save, run / BEST_NORMALIZE)
     _atomic_save(learner.model.save, run / "final_model.zip")
     _atomic_save(learner.normalizer.save, run / "vecnormalize.pkl")
     (run / "evaluations").mkdir(exist_ok=True)
     np.savez(run / "evaluations" / "evaluations.npz", timesteps=np.array([h["labels"] for h in history]),
-             results=np.array(curve), ep_lengths=np.full((rounds, setup.eval_episodes), steps))
+             results=np.array(curve), ep_lengths=np.full((len(history), setup.eval_episodes), steps))
     np.savez_compressed(run / DATASET, observations=x, commands=y)
     summary = json.loads((run / "run_info.json").read_text())
     summary.update({"num_timesteps": len(x), "rounds": history, "wall_seconds": time.perf_counter() - start,
-                    "interrupted": False, "stopped_early": False, "best_validation_return": best})
+                    "interrupted": len(history) < rounds, "stopped_early": False, "best_validation_return": best})
     (run / "run_info.json").write_text(json.dumps(summary, indent=2))
     return summary

@@ -90,10 +90,15 @@ def train_seeds(
         log(f"seed {seed}: {summary['num_timesteps']} steps in {summary['wall_seconds'] / 60:.1f} min, best validation "
             f"return {best if best is None else round(best, 1)} → {summary['run_dir']}")
 
+    # a Ctrl-C ends the seed (or seeds) under way as train() ends a run, and no further seed is started
+    interrupted = False
     if workers == 1:
         for job in jobs:
+            if interrupted:
+                break
             try:
                 done(job["seed"], _train_one(job))
+                interrupted = bool(results[job["seed"]].get("interrupted"))
             except Exception as exc:
                 errors[job["seed"]] = f"{type(exc).__name__}: {exc}"
     else:
@@ -104,8 +109,15 @@ def train_seeds(
                 seed = futures[fut]
                 try:
                     done(seed, fut.result())
+                    if results[seed].get("interrupted") and not interrupted:
+                        interrupted = True
+                        for other in futures:
+                            other.cancel()  # those not started yet
                 except Exception as exc:
                     errors[seed] = f"{type(exc).__name__}: {exc}"
     for seed, message in sorted(errors.items()):
         log(f"seed {seed}: FAILED: {message}")
-    return {"set_dir": str(root), "results": results, "errors": errors}
+    not_started = [s for s in seeds if s not in results and s not in errors]
+    if interrupted and not_started:
+        log(f"interrupted: seed(s) {', '.join(map(str, not_started))} not trained")
+    return {"set_dir": str(root), "results": results, "errors": errors, "interrupted": interrupted}

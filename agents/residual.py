@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from .training import VALIDATION_SEED, ConfigError, RunSetup, model_of, vector_env_class, write_record
+from .training import VALIDATION_SEED, ConfigError, InterruptFlag, RunSetup, model_of, vector_env_class, write_record
 
 RESIDUAL_KEYS = {"n_timesteps", "policy", "population", "roads", "sigma", "law", "policy_kwargs", "eval_freq",
                  "eval_episodes", "env_config", "normalize", "n_envs", "checkpoint_freq"}
@@ -163,27 +163,34 @@ def run_residual(setup: RunSetup, log: Callable[[str], None] | None = None) -> d
             return episode_returns(model.with_theta(theta), cfg, setup.eval_episodes, VALIDATION_SEED)
 
         start = time.perf_counter()
-        results = [validate(x0)]
-        marks, best, best_theta = [0], float(np.mean(results[0])), x0.copy()
-        for g in range(1, generations + 1):
-            thetas = np.array(es.ask())
-            base = round_seed(setup.seed, g)
-            obs, _ = venv.reset(seed=[base + r for _ in range(population) for r in range(roads)])
-            total = np.zeros(population * roads)
-            for _ in range(steps):
-                act = model.act(thetas, obs.reshape(population, roads, -1))
-                obs, reward, *_ = venv.step(act.reshape(venv.action_space.shape).astype(np.float32))
-                total += reward
-            es.tell(list(thetas), list(-total.reshape(population, roads).mean(1)))
-            if g % every == 0 or g == generations:
-                returns = validate(es.mean)
-                results.append(returns)
-                marks.append(g * per_generation)
-                value = float(np.mean(returns))
-                if value > best:
-                    best, best_theta = value, es.mean.copy()
-                if log is not None:
-                    log(f"residual generation {g}/{generations}: validation return {value:.1f} (sigma {es.sigma:.3f})")
+        done = 0  # generations finished
+        with InterruptFlag() as stop:  # Ctrl-C: stop after the generation under way
+            results = [validate(x0)]
+            marks, best, best_theta = [0], float(np.mean(results[0])), x0.copy()
+            for g in range(1, generations + 1):
+                if stop.requested:
+                    break
+                thetas = np.array(es.ask())
+                base = round_seed(setup.seed, g)
+                obs, _ = venv.reset(seed=[base + r for _ in range(population) for r in range(roads)])
+                total = np.zeros(population * roads)
+                for _ in range(steps):
+                    act = model.act(thetas, obs.reshape(population, roads, -1))
+                    obs, reward, *_ = venv.step(act.reshape(venv.action_space.shape).astype(np.float32))
+                    total += reward
+                es.tell(list(thetas), list(-total.reshape(population, roads).mean(1)))
+                done = g
+                # validated every `every` generations, at the last, and at the last one finished when interrupted
+                if g % every == 0 or g == generations or stop.requested:
+                    returns = validate(es.mean)
+                    results.append(returns)
+                    marks.append(g * per_generation)
+                    value = float(np.mean(returns))
+                    if value > best:
+                        best, best_theta = value, es.mean.copy()
+                    if log is not None:
+                        log(f"residual generation {g}/{generations}: validation return {value:.1f} "
+                            f"(sigma {es.sigma:.3f})")
     finally:
         venv.close()
     _atomic_save(model.with_theta(best_theta).save, run / "best_model.npz")
@@ -192,8 +199,10 @@ def run_residual(setup: RunSetup, log: Callable[[str], None] | None = None) -> d
     np.savez(run / "evaluations" / "evaluations.npz", timesteps=np.array(marks), results=np.array(results),
              ep_lengths=np.full((len(results), setup.eval_episodes), steps))
     summary = json.loads((run / "run_info.json").read_text())
-    summary.update({"num_timesteps": generations * per_generation, "generations": generations,
-                    "wall_seconds": time.perf_counter() - start, "interrupted": False, "stopped_early": False,
-                    "best_validation_return": best, "law_validation_return": float(np.mean(results[0]))})
+    summary.update({"num_timesteps": done * per_generation, "generations": done,
+                    "wall_seconds": time.perf_counter() - start, "interrupted": done < generations,
+                    "stopped_early": False, "best_validation_return": best,
+                    "law_validation_return": float(np.mean(results[0]))})
     (run / "run_info.json").write_text(json.dumps(summary, indent=2))
     return summary
+

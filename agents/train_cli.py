@@ -38,6 +38,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    "silent for twice this is marked failed and retried (default 60)")
 
 
+NOT_RESUMABLE = ("dagger", "residual")  # trained by loops of their own, without SB3's checkpoints
+
+
 def _error(message: str) -> int:
     print(f"train: error: {message}", file=sys.stderr)
     return 2
@@ -101,6 +104,9 @@ def _run_seeds(args: argparse.Namespace) -> int:
         return _error(str(exc))
     print(f"{len(s['results'])} of {len(args.seeds)} seeds trained → {s['set_dir']} (evaluate.py --policies "
           f"{s['set_dir']} reports their spread)")
+    if s["interrupted"]:
+        print("train: interrupted", file=sys.stderr)
+        return 130
     return 1 if s["errors"] else 0
 
 
@@ -120,14 +126,22 @@ def run(args: argparse.Namespace) -> int:
         return _error(str(exc))
     except OSError as exc:  # an unwritable run folder, a full disk
         return _error(f"{exc.filename or ''}: {exc.strerror or exc}")
+    except KeyboardInterrupt:  # a second Ctrl-C, or one before training began
+        print("train: interrupted", file=sys.stderr)
+        return 130
     best = s["best_validation_return"]
-    state = "interrupted, checkpoint saved" if s["interrupted"] else "done"
+    resumable = args.algo not in NOT_RESUMABLE
+    state = ("interrupted, checkpoint saved" if resumable else "interrupted") if s["interrupted"] else "done"
     print(
         f"{args.algo}: {s['num_timesteps']} steps in {s['wall_seconds'] / 60:.1f} min ({state}); best validation "
         f"return {best if best is None else round(best, 1)} over {s['validation']['episodes']} roads → {s['run_dir']}"
     )
     if s["interrupted"]:  # the shell's code for Ctrl-C, so scripts see the run did not finish
-        print(f"train: interrupted; continue with --resume {s['run_dir']}", file=sys.stderr)
+        if resumable:
+            print(f"train: interrupted; continue with --resume {s['run_dir']}", file=sys.stderr)
+        else:
+            print(f"train: interrupted; the best model so far is in {s['run_dir']} ({args.algo} runs cannot be "
+                  "resumed: train again for the whole budget)", file=sys.stderr)
         return 130
     return 0
 

@@ -499,40 +499,64 @@ def make_eval_callback(setup: RunSetup, eval_env, after_eval: Callable[[int, flo
     return eval_cb
 
 
-def make_interrupt_callback():
-    """A callback that ends ``learn()`` at the next environment step after a Ctrl-C (SIGINT).
+class InterruptFlag:
+    """Ctrl-C (SIGINT) as a flag a training loop reads at its next step, generation or round.
 
-    While it is installed (:meth:`install`, only from the main thread), the first SIGINT only sets a flag
-    and puts back the previous handler, so a second Ctrl-C interrupts at once. Why not the default
-    KeyboardInterrupt: Python raises it at whatever Python code runs next, and when that is a finaliser
-    run by the garbage collector (``ZipFile.__del__`` after a checkpoint, say) the exception is printed as
-    "ignored" and lost, and training goes on; a flag cannot be lost.
+    While it is installed (:meth:`install` or ``with``, only from the main thread), the first SIGINT only
+    sets :attr:`requested` and puts back the previous handler, so a second Ctrl-C interrupts at once. Why
+    not the default KeyboardInterrupt: Python raises it at whatever Python code runs next, and when that is
+    a finaliser run by the garbage collector (``ZipFile.__del__`` after a checkpoint, say) the exception is
+    printed as "ignored" and lost, and training goes on; a flag cannot be lost.
     """
-    import signal
-    import threading
 
+    def __init__(self) -> None:
+        self.requested = False
+        self._previous = None
+
+    def _handler(self, signum, frame) -> None:
+        import signal
+
+        self.requested = True
+        signal.signal(signal.SIGINT, self._previous)
+
+    def install(self) -> None:
+        import signal
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGINT, self._handler)
+
+    def uninstall(self) -> None:
+        import signal
+
+        if self._previous is not None and signal.getsignal(signal.SIGINT) == self._handler:
+            signal.signal(signal.SIGINT, self._previous)
+
+    def __enter__(self) -> InterruptFlag:
+        self.install()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.uninstall()
+
+
+def make_interrupt_callback():
+    """A callback that ends ``learn()`` at the next environment step after a Ctrl-C (an
+    :class:`InterruptFlag` behind SB3's callback interface)."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     class StopOnInterrupt(BaseCallback):
         def __init__(self) -> None:
             super().__init__()
-            self.requested = False
-            self._previous = None
+            self.flag = InterruptFlag()
+            self.install, self.uninstall = self.flag.install, self.flag.uninstall
 
-        def _handler(self, signum, frame) -> None:
-            self.requested = True
-            signal.signal(signal.SIGINT, self._previous)
-
-        def install(self) -> None:
-            if threading.current_thread() is threading.main_thread():
-                self._previous = signal.signal(signal.SIGINT, self._handler)
-
-        def uninstall(self) -> None:
-            if self._previous is not None and signal.getsignal(signal.SIGINT) == self._handler:
-                signal.signal(signal.SIGINT, self._previous)
+        @property
+        def requested(self) -> bool:
+            return self.flag.requested
 
         def _on_step(self) -> bool:
-            return not self.requested
+            return not self.flag.requested
 
     return StopOnInterrupt()
 
@@ -627,7 +651,7 @@ def train(
             summary = (run_dagger if algo == "dagger" else run_residual)(
                 setup, log=print if progress_bar or verbose else None)
         except BaseException:
-            if not setup.resume and not (setup.run / "best_model.zip").exists():
+            if not setup.resume and not any((setup.run / n).exists() for n in ("best_model.zip", "best_model.npz")):
                 shutil.rmtree(setup.run, ignore_errors=True)  # nothing trained yet: leave no folder behind
             raise
         summary["run_dir"] = str(setup.run)

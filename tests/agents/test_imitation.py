@@ -189,3 +189,30 @@ def test_a_ppo_best_model_reproduces_its_recorded_validation_return(tmp_path):
     assert (tmp_path / "r" / "best_vecnormalize.pkl").exists()
     value, info = _validation_return(tmp_path / "r")
     assert value == pytest.approx(info["best_validation_return"], rel=1e-6)  # SB3 keeps the returns as float32
+
+
+def test_ctrl_c_ends_dagger_after_the_round_under_way_and_keeps_its_best(tmp_path, monkeypatch, capsys):
+    import os
+    import signal
+
+    import agents.rollout as rollout
+    from agents import train_cli as cli
+
+    real, calls = rollout.episode_returns, []
+
+    def press_once(*args, **kwargs):  # Ctrl-C during round 0's validation
+        calls.append(1)
+        if len(calls) == 1:
+            os.kill(os.getpid(), signal.SIGINT)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(rollout, "episode_returns", press_once)
+    run = tmp_path / "run"
+    code = cli.main(["--no-progress", "--algo", "dagger", "--env-id", PREVIEW, "--config", str(_config(tmp_path)),
+                     "--run-dir", str(run)])
+    assert code == 130 and "cannot be resumed" in capsys.readouterr().err
+    info = json.loads((run / "run_info.json").read_text())
+    assert info["interrupted"] and [r["round"] for r in info["rounds"]] == [0]  # of 2
+    assert _validation_return(run)[0] == pytest.approx(info["best_validation_return"], rel=1e-9)
+    with np.load(run / "evaluations" / "evaluations.npz") as data:
+        assert data["results"].shape == (1, 2)

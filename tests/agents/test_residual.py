@@ -80,3 +80,58 @@ def test_bad_residual_configs_are_named(tmp_path):
     (tmp_path / "r.yml").write_text(yaml.safe_dump({"MRQuarterCar-v0": {**TINY, "roads": 1}}))
     res = train_cli("--algo", "residual", "--config", str(tmp_path / "r.yml"), "--run-dir", str(tmp_path / "x"))
     assert res.returncode == 2 and "roads" in res.stderr and not (tmp_path / "x").exists(), res.stderr
+
+
+def test_ctrl_c_ends_the_search_after_the_generation_under_way_and_keeps_its_best(tmp_path, monkeypatch, capsys):
+    # Ctrl-C as generation 1 (of 3) starts: it still finishes and is validated, the models and the record
+    # are written, and train.py exits 130 saying the run cannot be resumed
+    import os
+    import signal
+
+    import agents.imitation as imitation
+    from agents import train_cli as cli
+
+    real, calls = imitation.round_seed, []
+
+    def press_once(*args):  # the generation's road seeds: the first thing a generation does
+        calls.append(1)
+        if len(calls) == 1:
+            os.kill(os.getpid(), signal.SIGINT)
+        return real(*args)
+
+    monkeypatch.setattr(imitation, "round_seed", press_once)
+    (tmp_path / "r.yml").write_text(yaml.safe_dump({"MRQuarterCar-v0": TINY}))
+    run = tmp_path / "run"
+    before = signal.getsignal(signal.SIGINT)
+    code = cli.main(["--no-progress", "--algo", "residual", "--config", str(tmp_path / "r.yml"), "--run-dir", str(run)])
+    assert code == 130 and "cannot be resumed" in capsys.readouterr().err
+    assert signal.getsignal(signal.SIGINT) is before
+    info = json.loads((run / "run_info.json").read_text())
+    assert info["interrupted"] and info["generations"] == 1 and info["num_timesteps"] == 4 * 3 * 50
+    with np.load(run / "evaluations" / "evaluations.npz") as data:
+        assert data["timesteps"].tolist() == [0, 600]
+        assert info["best_validation_return"] == pytest.approx(data["results"].mean(1).max())
+    assert (run / "best_model.npz").exists() and (run / "final_model.npz").exists()
+
+
+def test_ctrl_c_in_a_seed_set_starts_no_further_seed(tmp_path, monkeypatch):
+    import os
+    import signal
+
+    import agents.imitation as imitation
+    from agents.multi_seed import train_seeds
+
+    real, calls = imitation.round_seed, []
+
+    def press_once(*args):
+        calls.append(1)
+        if len(calls) == 1:
+            os.kill(os.getpid(), signal.SIGINT)
+        return real(*args)
+
+    monkeypatch.setattr(imitation, "round_seed", press_once)
+    (tmp_path / "r.yml").write_text(yaml.safe_dump({"MRQuarterCar-v0": TINY}))
+    lines = []
+    s = train_seeds("residual", [0, 1], config_path=tmp_path / "r.yml", set_dir=tmp_path / "set", log=lines.append)
+    assert s["interrupted"] and list(s["results"]) == [0] and s["results"][0]["generations"] == 1
+    assert not (tmp_path / "set" / "seed_1").exists() and "seed(s) 1 not trained" in lines[-1]
