@@ -102,6 +102,9 @@ def _run_seeds(args: argparse.Namespace) -> int:
                         n_envs=args.n_envs, set_dir=args.run_dir, force=args.force, env_id=args.env_id)
     except (ConfigError, FileExistsError, ValueError) as exc:
         return _error(str(exc))
+    except KeyboardInterrupt:  # in the parent of --workers K processes, which stop at their next step
+        print("train: interrupted", file=sys.stderr)
+        return 130
     print(f"{len(s['results'])} of {len(args.seeds)} seeds trained → {s['set_dir']} (evaluate.py --policies "
           f"{s['set_dir']} reports their spread)")
     if s["interrupted"]:
