@@ -191,22 +191,11 @@ def test_a_ppo_best_model_reproduces_its_recorded_validation_return(tmp_path):
     assert value == pytest.approx(info["best_validation_return"], rel=1e-6)  # SB3 keeps the returns as float32
 
 
-def test_ctrl_c_ends_dagger_after_the_round_under_way_and_keeps_its_best(tmp_path, monkeypatch, capsys):
-    import os
-    import signal
-
+def test_ctrl_c_ends_dagger_after_the_round_under_way_and_keeps_its_best(tmp_path, ctrl_c_on_first_call, capsys):
     import agents.rollout as rollout
     from agents import train_cli as cli
 
-    real, calls = rollout.episode_returns, []
-
-    def press_once(*args, **kwargs):  # Ctrl-C during round 0's validation
-        calls.append(1)
-        if len(calls) == 1:
-            os.kill(os.getpid(), signal.SIGINT)
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(rollout, "episode_returns", press_once)
+    ctrl_c_on_first_call(rollout, "episode_returns")  # during round 0's validation
     run = tmp_path / "run"
     code = cli.main(["--no-progress", "--algo", "dagger", "--env-id", PREVIEW, "--config", str(_config(tmp_path)),
                      "--run-dir", str(run)])

@@ -82,24 +82,17 @@ def test_bad_residual_configs_are_named(tmp_path):
     assert res.returncode == 2 and "roads" in res.stderr and not (tmp_path / "x").exists(), res.stderr
 
 
-def test_ctrl_c_ends_the_search_after_the_generation_under_way_and_keeps_its_best(tmp_path, monkeypatch, capsys):
-    # Ctrl-C as generation 1 (of 3) starts: it still finishes and is validated, the models and the record
-    # are written, and train.py exits 130 saying the run cannot be resumed
-    import os
+def test_ctrl_c_ends_the_search_after_the_generation_under_way_and_keeps_its_best(tmp_path, ctrl_c_on_first_call,
+                                                                                 capsys):
+    # Ctrl-C as generation 1 (of 3) starts (its road seeds are the first thing it takes): it still finishes
+    # and is validated, the models and the record are written, and train.py exits 130 saying the run
+    # cannot be resumed
     import signal
 
     import agents.imitation as imitation
     from agents import train_cli as cli
 
-    real, calls = imitation.round_seed, []
-
-    def press_once(*args):  # the generation's road seeds: the first thing a generation does
-        calls.append(1)
-        if len(calls) == 1:
-            os.kill(os.getpid(), signal.SIGINT)
-        return real(*args)
-
-    monkeypatch.setattr(imitation, "round_seed", press_once)
+    ctrl_c_on_first_call(imitation, "round_seed")
     (tmp_path / "r.yml").write_text(yaml.safe_dump({"MRQuarterCar-v0": TINY}))
     run = tmp_path / "run"
     before = signal.getsignal(signal.SIGINT)
@@ -114,22 +107,11 @@ def test_ctrl_c_ends_the_search_after_the_generation_under_way_and_keeps_its_bes
     assert (run / "best_model.npz").exists() and (run / "final_model.npz").exists()
 
 
-def test_ctrl_c_in_a_seed_set_starts_no_further_seed(tmp_path, monkeypatch):
-    import os
-    import signal
-
+def test_ctrl_c_in_a_seed_set_starts_no_further_seed(tmp_path, ctrl_c_on_first_call):
     import agents.imitation as imitation
     from agents.multi_seed import train_seeds
 
-    real, calls = imitation.round_seed, []
-
-    def press_once(*args):
-        calls.append(1)
-        if len(calls) == 1:
-            os.kill(os.getpid(), signal.SIGINT)
-        return real(*args)
-
-    monkeypatch.setattr(imitation, "round_seed", press_once)
+    ctrl_c_on_first_call(imitation, "round_seed")
     (tmp_path / "r.yml").write_text(yaml.safe_dump({"MRQuarterCar-v0": TINY}))
     lines = []
     s = train_seeds("residual", [0, 1], config_path=tmp_path / "r.yml", set_dir=tmp_path / "set", log=lines.append)
