@@ -63,9 +63,10 @@ class Road:
         return self.position(t0 + np.arange(n) * dt)
 
     def output_samples(self, t0: float, dt: float, n: int) -> np.ndarray:
-        """The heights of :meth:`samples` for a record, not for the integrator: a road may give them
-        faster to within rounding (``HarmonicRoad``); by default they are :meth:`samples` itself."""
-        return self.samples(t0, dt, n)
+        """The heights of :meth:`samples` for a record, not for the integrator, as a new array the caller
+        may write into: a road may give them faster to within rounding (``HarmonicRoad``); by default they
+        are :meth:`samples`' own (copied, should a road hand out an array it keeps)."""
+        return np.array(self.samples(t0, dt, n), dtype=float)
 
 
 def fill_samples(roads: Sequence[Road], rows: Sequence[int], dt: float, out: np.ndarray,
