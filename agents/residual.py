@@ -1,9 +1,13 @@
 """A residual policy on top of a tuned classic law, searched by CMA-ES: ``train.py --algo residual``.
 
-v = clip(v_law(o) + w₂·tanh(W₁·ô + b₁) + b₂, 0, v_max): the law's command (the tuned hybrid
+v = clip(v_law(o) + W₂·tanh(W₁·ô + b₁) + b₂, 0, v_max): the law's command (the tuned hybrid
 skyhook–groundhook law by default, its parameters frozen into the model) plus a one-hidden-layer tanh
 network of the observation ô, standardised by its mean and spread under the law on 128 training roads
-(``NORMALISATION_SEED``). The weights are searched by CMA-ES (``cma``, Hansen's implementation) on the
+(``NORMALISATION_SEED``). On the multi-corner tasks (``MRHalfCar-v0``, ``MRFullCar-v0``) the law is a
+vehicle law of ``vehicle_laws`` with its values from ``configs/vehicle_baselines.yml`` (per-corner hybrid by
+default), and the network reads every corner's sensors and adds one output per damper (W₂: dampers ×
+hidden), so it can couple what the per-corner law keeps apart — the front wheel's motion is the rear's
+road a wheelbase later. The weights are searched by CMA-ES (``cma``, Hansen's implementation) on the
 episode return itself — no value function, no discount, no gradient noise: each generation's candidates
 drive the same training-sampler roads (common random numbers; new roads every generation, from
 ``imitation.round_seed``, far from the validation and tuning seeds), so their ranking is not the roads'.
@@ -34,9 +38,12 @@ RESIDUAL_KEYS = {"n_timesteps", "policy", "population", "roads", "sigma", "law",
 NORMALISATION_SEED = 555  # the roads the observation statistics come from (not a training, tuning or validation seed)
 
 
-def check_residual(hp: Mapping[str, Any], source: str) -> None:
-    """Raise :class:`ConfigError` naming ``source`` and the key for a bad residual section."""
+def check_residual(hp: Mapping[str, Any], source: str, env_id: str | None = None) -> None:
+    """Raise :class:`ConfigError` naming ``source`` and the key for a bad residual section (for the task
+    ``env_id``: a multi-corner task takes its own laws)."""
     from .baselines import baseline_names
+    from .training import VEHICLE_TASKS
+    from .vehicle_laws import vehicle_law_names
 
     for key in hp:
         if key not in RESIDUAL_KEYS:
@@ -49,8 +56,9 @@ def check_residual(hp: Mapping[str, Any], source: str) -> None:
     if not (isinstance(sigma, (int, float)) and not isinstance(sigma, bool) and math.isfinite(sigma) and sigma > 0):
         raise ConfigError(f"{source}: sigma must be a positive number (CMA-ES's initial step), got {sigma!r}")
     law = hp.get("law", "hybrid")
-    if law not in baseline_names() or law == "passive":
-        raise ConfigError(f"{source}: law must be one of the MR baselines ({', '.join(baseline_names())}; not "
+    laws = vehicle_law_names() if env_id in VEHICLE_TASKS else baseline_names()
+    if law not in laws or law == "passive":
+        raise ConfigError(f"{source}: law must be one of the MR baselines ({', '.join(laws)}; not "
                           f"passive), got {law!r}")
     arch = dict(hp.get("policy_kwargs", {})).get("net_arch", [8])
     if not (isinstance(arch, list) and len(arch) == 1 and isinstance(arch[0], int) and arch[0] >= 1):
@@ -60,44 +68,68 @@ def check_residual(hp: Mapping[str, Any], source: str) -> None:
 
 
 class ResidualModel:
-    """The residual policy: ``predict(obs (N, D))`` → volts (N, 1); :meth:`act` runs P weight vectors at
-    once on observations (P, R, D). ``theta`` holds W₁ (hidden × D, row-major), b₁, w₂, b₂."""
+    """The residual policy: ``predict(obs (N, D))`` → volts (N, A), A dampers; :meth:`act` runs P weight
+    vectors at once on observations (P, R, D). ``theta`` holds W₁ (hidden × D, row-major), b₁, W₂ (A ×
+    hidden, row-major), b₂ (A) — for the quarter car (A = 1) the layout of the models shipped before the
+    multi-corner tasks. ``vehicle``: the multi-corner task's env id and env config the law is built for
+    (None: the quarter car)."""
 
     def __init__(self, law: str, law_values: Mapping[str, float], mean: np.ndarray, std: np.ndarray, hidden: int,
-                 v_max: float, theta: np.ndarray | None = None) -> None:
+                 v_max: float, theta: np.ndarray | None = None,
+                 vehicle: Mapping[str, Any] | None = None) -> None:
         from gymnasium import spaces
 
-        from .baselines import make_controller
-
         self.law_name, self.law_values = law, {k: float(v) for k, v in law_values.items()}
-        self.law = make_controller(law, v_max=v_max, tuned=False, **self.law_values)
+        self.vehicle = None if vehicle is None else {"env_id": str(vehicle["env_id"]),
+                                                     "env_config": dict(vehicle.get("env_config") or {})}
+        self.law, self.actions = self._make_law(v_max)
         self.mean, self.std = np.asarray(mean, dtype=np.float64), np.asarray(std, dtype=np.float64)
         self.hidden, self.v_max, self.dim = int(hidden), float(v_max), len(self.mean)
-        self.size = self.hidden * self.dim + 2 * self.hidden + 1
+        self.size = self.hidden * self.dim + self.hidden + self.actions * (self.hidden + 1)
         self.theta = np.zeros(self.size) if theta is None else np.asarray(theta, dtype=np.float64)
         if self.theta.shape != (self.size,):
             raise ValueError(f"theta must hold {self.size} weights, got shape {self.theta.shape}")
         self.observation_space = spaces.Box(-np.inf, np.inf, (self.dim,), np.float32)
 
+    def _make_law(self, v_max: float) -> tuple[Any, int]:
+        """The law and the number of dampers it drives."""
+        if self.vehicle is None:
+            from .baselines import make_controller
+
+            return make_controller(self.law_name, v_max=v_max, tuned=False, **self.law_values), 1
+        from .training import vector_env_class
+        from .vehicle_laws import make_vehicle_controller
+
+        probe = vector_env_class(self.vehicle["env_id"])(1, config=self.vehicle["env_config"])
+        try:
+            return (make_vehicle_controller(self.law_name, probe, self.law_values),
+                    int(probe.single_action_space.shape[0]))
+        finally:
+            probe.close()
+
     def act(self, thetas: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        """Volts (P, R, A) of the P weight vectors ``thetas`` on their observations (P, R, D)."""
         p, r, d = obs.shape
-        h, i = self.hidden, self.hidden * d
-        base = np.reshape(self.law.predict(obs.reshape(p * r, d))[0], (p, r))
+        h, a, i = self.hidden, self.actions, self.hidden * d
+        base = np.reshape(self.law.predict(obs.reshape(p * r, d))[0], (p, r, a))
         w1, b1 = thetas[:, :i].reshape(p, h, d), thetas[:, i:i + h]
-        w2, b2 = thetas[:, i + h:i + 2 * h], thetas[:, -1]
+        w2, b2 = thetas[:, i + h:i + h + a * h].reshape(p, a, h), thetas[:, i + h + a * h:]
         x = np.clip((obs - self.mean) / self.std, -10.0, 10.0)  # as VecNormalize clips
         hid = np.tanh(np.einsum("phd,prd->prh", w1, x) + b1[:, None, :])
-        return np.clip(base + np.einsum("ph,prh->pr", w2, hid) + b2[:, None], 0.0, self.v_max)
+        return np.clip(base + np.einsum("pah,prh->pra", w2, hid) + b2[:, None, :], 0.0, self.v_max)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         obs = np.asarray(observation, dtype=np.float64)
-        return self.act(self.theta[None], obs[None])[0][:, None].astype(np.float32), None
+        return self.act(self.theta[None], obs[None])[0].astype(np.float32), None
 
     def with_theta(self, theta: np.ndarray) -> ResidualModel:
-        return ResidualModel(self.law_name, self.law_values, self.mean, self.std, self.hidden, self.v_max, theta)
+        return ResidualModel(self.law_name, self.law_values, self.mean, self.std, self.hidden, self.v_max, theta,
+                             self.vehicle)
 
     def save(self, path: str | Path) -> None:
         meta = {"law": self.law_name, "law_values": self.law_values, "hidden": self.hidden, "v_max": self.v_max}
+        if self.vehicle is not None:
+            meta["vehicle"] = self.vehicle
         with open(path, "wb") as fh:  # a file object: np.savez would append .npz to a temporary name
             np.savez(fh, theta=self.theta, mean=self.mean, std=self.std, meta=np.array(json.dumps(meta)))
 
@@ -107,10 +139,30 @@ class ResidualModel:
         with np.load(path, allow_pickle=False) as data:
             meta = json.loads(str(data["meta"]))
             return cls(meta["law"], meta["law_values"], data["mean"], data["std"], meta["hidden"], meta["v_max"],
-                       data["theta"])
+                       data["theta"], meta.get("vehicle"))
 
 
-def observation_statistics(law, cfg: Mapping[str, Any], env_id: str) -> tuple[np.ndarray, np.ndarray]:
+def tuned_law(name: str, env_id: str, venv: Any) -> Any:
+    """The law ``name`` with its tuned values for ``env_id`` (``configs/baselines.yml``, or
+    ``configs/vehicle_baselines.yml`` for a multi-corner task), on ``venv``'s damper range."""
+    from .training import VEHICLE_TASKS
+
+    v_max = float(venv.single_action_space.high[0])
+    if env_id in VEHICLE_TASKS:
+        from .vehicle_bench import TUNED, tuned_params
+        from .vehicle_laws import make_vehicle_controller
+
+        tuned = tuned_params(env_id)
+        if name in TUNED and name not in tuned:  # never the untuned defaults in silence
+            raise ConfigError(f"law {name!r} has no values tuned on {env_id} in configs/vehicle_baselines.yml; "
+                              f"tuned there: {', '.join(sorted(tuned))}")
+        return make_vehicle_controller(name, venv, tuned.get(name))
+    from .baselines import make_controller
+
+    return make_controller(name, v_max=v_max, model=model_of(env_id))
+
+
+def observation_statistics(law: Any, cfg: Mapping[str, Any], env_id: str) -> tuple[np.ndarray, np.ndarray]:
     """Mean and spread of the observation under ``law`` on 128 training roads (``NORMALISATION_SEED``)."""
     venv = vector_env_class(env_id)(128, config=dict(cfg))
     try:
@@ -129,29 +181,33 @@ def run_residual(setup: RunSetup, log: Callable[[str], None] | None = None) -> d
     """Search a residual policy for a run set up by ``training.setup_run``; returns the run summary."""
     import cma
 
-    from mr_suspension_env.config import episode_steps, merge_config
-    from mr_suspension_env.tasks import task_config
-
-    from .baselines import make_controller
     from .imitation import round_seed
     from .rollout import episode_returns
-    from .training import _atomic_save
+    from .training import VEHICLE_TASKS, _atomic_save
 
     if setup.resume:
         raise ConfigError(f"--resume {setup.run}: residual searches are not resumable (run it again)")
-    hp, run = setup.hp, setup.run
-    cfg = merge_config(task_config(setup.env_id), hp.get("env_config", {}))
+    hp, run, env_id = setup.hp, setup.run, setup.env_id
+    vehicle = env_id in VEHICLE_TASKS
+    if vehicle:  # the vehicle env merges its config itself
+        cfg = dict(hp.get("env_config", {}))
+    else:
+        from mr_suspension_env.config import merge_config
+        from mr_suspension_env.tasks import task_config
+
+        cfg = merge_config(task_config(env_id), hp.get("env_config", {}))
     population, roads = int(hp.get("population", 32)), int(hp.get("roads", 16))
-    venv = vector_env_class(setup.env_id)(population * roads, config=dict(cfg))  # every candidate's cars at once
+    venv = vector_env_class(env_id)(population * roads, config=dict(cfg))  # every candidate's cars at once
     v_max = float(venv.single_action_space.high[0])  # the damper's range (Table 1's, or a fitted damper's)
     try:  # the search's env is closed on every path
-        steps = episode_steps(cfg)
+        steps = venv.max_episode_steps
         per_generation = population * roads * steps
         generations = max(1, math.ceil(int(hp["n_timesteps"]) / per_generation))
         every = max(1, round(int(hp.get("eval_freq", 20 * per_generation)) / per_generation))
-        law = make_controller(hp.get("law", "hybrid"), v_max=v_max, model=model_of(setup.env_id))
+        law = tuned_law(hp.get("law", "hybrid"), env_id, venv)
         hidden = int(dict(hp.get("policy_kwargs", {})).get("net_arch", [8])[0])
-        model = ResidualModel(law.name, law.values, *observation_statistics(law, cfg, setup.env_id), hidden, v_max)
+        model = ResidualModel(law.name, law.values, *observation_statistics(law, cfg, env_id), hidden, v_max,
+                              vehicle={"env_id": env_id, "env_config": cfg} if vehicle else None)
         write_record(setup)
         rng = np.random.default_rng(setup.seed)
         x0 = np.zeros(model.size)
@@ -160,7 +216,8 @@ def run_residual(setup: RunSetup, log: Callable[[str], None] | None = None) -> d
                                       {"popsize": population, "seed": setup.seed + 1, "verbose": -9})
 
         def validate(theta: np.ndarray) -> np.ndarray:
-            return episode_returns(model.with_theta(theta), cfg, setup.eval_episodes, VALIDATION_SEED)
+            return episode_returns(model.with_theta(theta), cfg, setup.eval_episodes, VALIDATION_SEED,
+                                   env_id=env_id if vehicle else None)
 
         start = time.perf_counter()
         done = 0  # generations finished
@@ -175,7 +232,7 @@ def run_residual(setup: RunSetup, log: Callable[[str], None] | None = None) -> d
                 obs, _ = venv.reset(seed=[base + r for _ in range(population) for r in range(roads)])
                 total = np.zeros(population * roads)
                 for _ in range(steps):
-                    act = model.act(thetas, obs.reshape(population, roads, -1))
+                    act = model.act(thetas, obs.reshape(population, roads, -1))  # (population, roads, dampers)
                     obs, reward, *_ = venv.step(act.reshape(venv.action_space.shape).astype(np.float32))
                     total += reward
                 es.tell(list(thetas), list(-total.reshape(population, roads).mean(1)))

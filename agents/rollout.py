@@ -18,13 +18,16 @@ def run_episodes(
     max_steps: int | None = None,
     roads: Sequence[Any] | None = None,
     record: Sequence[str] = (),
+    env_id: str | None = None,
 ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Run ``n_episodes`` episodes (car i reset with seed + i, or on ``roads[i]``), one car per episode,
     all in one vector env, ``policy.predict`` on the batch. ``max_steps``: the config's episode length
     unless given. A policy with a ``begin_episodes(venv)`` method is handed the env after its reset
-    (``oracle.OpenLoopPolicy``, ``mpc.PreviewMPC``). Returns each episode's undiscounted return and, for
-    each info channel in ``record``, its (n_episodes, steps) history."""
-    venv = MRQuarterCarVectorEnv(n_episodes, config=dict(config or {}), max_episode_steps=max_steps)
+    (``oracle.OpenLoopPolicy``, ``mpc.PreviewMPC``). ``env_id``: a multi-corner task (``MRHalfCar-v0``,
+    ``MRFullCar-v0``) runs on its own vector env, ``config`` its env config (episodes as long as it says);
+    else the quarter car's. Returns each episode's undiscounted return and, for each info channel in
+    ``record``, its (n_episodes, steps) history."""
+    venv = _vector_env(env_id, n_episodes, dict(config or {}), max_steps)
     max_steps = venv.max_episode_steps
     options = {"roads": list(roads)} if roads is not None else None
     obs, _ = venv.reset(seed=seed, options=options)
@@ -46,6 +49,16 @@ def run_episodes(
     return returns, history
 
 
+def _vector_env(env_id: str | None, n: int, config: dict[str, Any], max_steps: int | None):
+    from .training import VEHICLE_TASKS, vector_env_class
+
+    if env_id in VEHICLE_TASKS:
+        if max_steps is not None:
+            raise ValueError(f"max_steps is not taken for {env_id}: its config's episode_duration sets the length")
+        return vector_env_class(env_id)(n, config=config)
+    return MRQuarterCarVectorEnv(n, config=config, max_episode_steps=max_steps)
+
+
 def episode_returns(
     policy: Any,
     config: Mapping[str, Any] | None,
@@ -53,6 +66,7 @@ def episode_returns(
     seed: int,
     max_steps: int | None = None,
     roads: Sequence[Any] | None = None,
+    env_id: str | None = None,
 ) -> np.ndarray:
     """Undiscounted return of each episode of :func:`run_episodes`."""
-    return run_episodes(policy, config, n_episodes, seed, max_steps, roads)[0]
+    return run_episodes(policy, config, n_episodes, seed, max_steps, roads, env_id=env_id)[0]

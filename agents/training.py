@@ -122,7 +122,7 @@ def check_hyperparameters(algo: str, hp: Mapping[str, Any], source: str, env_id:
     elif algo == "residual":
         from .residual import RESIDUAL_KEYS, check_residual
 
-        check_residual(hp, source)
+        check_residual(hp, source, env_id)
         allowed = set(RESIDUAL_KEYS)
     else:
         allowed = set(inspect.signature(_algo_class(algo).__init__).parameters) - {

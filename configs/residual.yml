@@ -16,3 +16,7 @@ default:
   env_config: {}
 MRQuarterCar-v0: {}
 MRQuarterCar-v1: {}
+# The multi-corner tasks: the per-corner hybrid law (configs/vehicle_baselines.yml) plus one output per damper
+# from every corner's sensors; the quarter car's budget (400 generations).
+MRHalfCar-v0: {}
+MRFullCar-v0: {}

@@ -39,11 +39,11 @@ def test_a_zero_residual_is_the_law_and_each_weight_vector_acts_on_its_own_rows(
     theta = rng.normal(size=(2, model.size))
     theta[0, 4 * 6 + 4:] = 0.0  # candidate 0: output weights and bias zero, hidden layer anything
     act = model.act(theta, obs)
-    expected_law = np.reshape(law.predict(obs.reshape(10, 6))[0], (2, 5))
-    assert np.array_equal(act[0], expected_law[0])
+    expected_law = np.reshape(law.predict(obs.reshape(10, 6))[0], (2, 5, 1))  # (candidates, roads, dampers)
+    assert act.shape == (2, 5, 1) and np.array_equal(act[0], expected_law[0])
     assert not np.allclose(act[1], expected_law[1]) and np.all((act >= 0.0) & (act <= 2.0))
     single, _ = model.with_theta(theta[1]).predict(obs[1])  # one vector as a controller: its row of the batch
-    assert single.shape == (5, 1) and np.allclose(single[:, 0], act[1], atol=1e-6)
+    assert single.shape == (5, 1) and np.allclose(single, act[1], atol=1e-6)
 
 
 def test_a_residual_run_reproduces_its_validation_and_ships(residual_run, tmp_path):
@@ -117,3 +117,72 @@ def test_ctrl_c_in_a_seed_set_starts_no_further_seed(tmp_path, ctrl_c_on_first_c
     s = train_seeds("residual", [0, 1], config_path=tmp_path / "r.yml", set_dir=tmp_path / "set", log=lines.append)
     assert s["interrupted"] and list(s["results"]) == [0] and s["results"][0]["generations"] == 1
     assert not (tmp_path / "set" / "seed_1").exists() and "seed(s) 1 not trained" in lines[-1]
+
+
+def test_on_the_full_car_a_zero_residual_is_the_per_corner_law_and_each_damper_has_its_own_output(tmp_path):
+    from agents.residual import ResidualModel
+    from agents.vehicle_bench import tuned_params
+    from agents.vehicle_laws import make_vehicle_controller
+    from mr_suspension_env.vehicles.vector_env import MRFullCarVectorEnv
+
+    venv = MRFullCarVectorEnv(6)
+    obs, _ = venv.reset(seed=5)
+    for _ in range(30):  # a moving car: the law's command varies from corner to corner
+        obs, *_ = venv.step(np.full((6, 4), 0.5, np.float32))
+    values = tuned_params("MRFullCar-v0")["hybrid"]
+    law = make_vehicle_controller("hybrid", venv, values)
+    model = ResidualModel("hybrid", values, obs.mean(0), obs.std(0) + 1e-3, hidden=3, v_max=2.0,
+                          vehicle={"env_id": "MRFullCar-v0", "env_config": {}})
+    assert model.actions == 4 and model.size == 3 * 24 + 3 + 4 * (3 + 1)
+    rng = np.random.default_rng(0)
+    theta = rng.normal(size=(2, model.size))
+    theta[0, 3 * 24 + 3:] = 0.0  # candidate 0: no output
+    act = model.act(theta, np.stack([obs, obs]))
+    expected = law.predict(obs)[0]
+    assert act.shape == (2, 6, 4) and np.array_equal(act[0], expected) and len(np.unique(expected)) > 1
+    # candidate 1's W₂ row c drives damper c alone: a change to one row moves one damper
+    moved = theta[1].copy()
+    moved[3 * 24 + 3 + 2 * 3: 3 * 24 + 3 + 3 * 3] += 0.5  # W₂'s row of damper 2 (rear left)
+    delta = model.act(np.stack([theta[1], moved]), np.stack([obs, obs]))
+    changed = np.abs(delta[1] - delta[0]).max(axis=0) > 0
+    assert changed.tolist() == [False, False, True, False]
+    # saved and loaded: the vehicle law is rebuilt from the env id and config, the same volts
+    model.with_theta(theta[1]).save(tmp_path / "m.npz")
+    loaded = ResidualModel.load(tmp_path / "m.npz")
+    assert loaded.vehicle == {"env_id": "MRFullCar-v0", "env_config": {}}
+    assert np.array_equal(loaded.predict(obs)[0], model.with_theta(theta[1]).predict(obs)[0])
+    assert loaded.predict(obs)[0].shape == (6, 4)
+
+
+def test_a_half_car_residual_run_starts_at_the_tuned_law_and_is_evaluated_as_a_run(tmp_path):
+    from agents.policies import TrainedPolicy
+    from agents.rollout import episode_returns
+    from agents.training import VALIDATION_SEED
+    from agents.vehicle_bench import tuned_params
+    from agents.vehicle_laws import make_vehicle_controller
+    from mr_suspension_env.vehicles.vector_env import MRHalfCarVectorEnv
+
+    (tmp_path / "r.yml").write_text(yaml.safe_dump({"MRHalfCar-v0": TINY}))
+    res = train_cli("--algo", "residual", "--env-id", "MRHalfCar-v0", "--config", str(tmp_path / "r.yml"),
+                    "--run-dir", str(tmp_path / "run"))
+    assert res.returncode == 0, res.stderr
+    run = tmp_path / "run"
+    info = json.loads((run / "run_info.json").read_text())
+    assert info["env_id"] == "MRHalfCar-v0" and info["generations"] == 3
+    cfg = TINY["env_config"]
+    law = make_vehicle_controller("hybrid", MRHalfCarVectorEnv(1), tuned_params("MRHalfCar-v0")["hybrid"])
+    law_return = episode_returns(law, cfg, 2, VALIDATION_SEED, env_id="MRHalfCar-v0").mean()
+    assert info["law_validation_return"] == pytest.approx(law_return, rel=1e-12)  # the search starts at the law
+    policy = TrainedPolicy(run, 12)  # as evaluate.py --env-id MRHalfCar-v0 loads a run
+    again = episode_returns(policy, cfg, 2, VALIDATION_SEED, env_id="MRHalfCar-v0").mean()
+    assert again == pytest.approx(info["best_validation_return"], rel=1e-9)
+
+
+def test_a_multi_corner_task_takes_its_own_laws():
+    from agents.training import ConfigError, check_hyperparameters
+
+    check_hyperparameters("residual", {**TINY, "law": "modal_skyhook"}, "r.yml", "MRFullCar-v0")
+    with pytest.raises(ConfigError, match="law"):
+        check_hyperparameters("residual", {**TINY, "law": "modal_skyhook"}, "r.yml", "MRQuarterCar-v0")
+    with pytest.raises(ConfigError, match="law"):  # the quarter car's LQR is not a vehicle law
+        check_hyperparameters("residual", {**TINY, "law": "clipped_optimal"}, "r.yml", "MRHalfCar-v0")
