@@ -268,12 +268,15 @@ def markdown(env_id: str, result: Mapping[str, Any], params: Mapping[str, Mappin
 
 
 def _run_label(folder: str) -> str:
-    """"PPO `runs/x` (2 M steps)" for a run folder or seed set (its first member's record)."""
+    """"PPO `runs/x` (2 M steps)" for a run folder or seed set (its first member's record); a residual
+    search names its law ("residual on hybrid")."""
     import json
 
     info = json.loads((Path(members(folder)[0]) / "run_info.json").read_text())
     steps = info.get("num_timesteps") or info["hyperparameters"].get("n_timesteps", 0)
-    return f"{info['algo'].upper()} `{folder}` ({steps / 1e6:.2g} M steps)"
+    algo = info["algo"]
+    name = f"residual on {info['hyperparameters'].get('law', 'hybrid')}" if algo == "residual" else algo.upper()
+    return f"{name} `{folder}` ({steps / 1e6:.2g} M steps)"
 
 
 def main(argv: Sequence[str] | None = None) -> None:

@@ -176,6 +176,9 @@ def test_a_half_car_residual_run_starts_at_the_tuned_law_and_is_evaluated_as_a_r
     policy = TrainedPolicy(run, 12)  # as evaluate.py --env-id MRHalfCar-v0 loads a run
     again = episode_returns(policy, cfg, 2, VALIDATION_SEED, env_id="MRHalfCar-v0").mean()
     assert again == pytest.approx(info["best_validation_return"], rel=1e-9)
+    from agents.vehicle_bench import _run_label  # the benchmark table's row names the law under the residual
+
+    assert _run_label(str(run)).startswith("residual on hybrid `")
 
 
 def test_a_multi_corner_task_takes_its_own_laws():
