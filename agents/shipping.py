@@ -55,12 +55,20 @@ def validation_return(run: Path) -> float:
     from mr_suspension_env.config import merge_config
     from mr_suspension_env.tasks import task_config
 
-    from .policies import resolve_policies
+    from .policies import TrainedPolicy, resolve_policies
     from .rollout import episode_returns
+    from .training import VEHICLE_TASKS, vector_env_class
 
     info = json.loads((run / "run_info.json").read_text())
-    (_, policy, cfg), = resolve_policies([str(run)])
     env_id = info.get("env_id", ENV_ID)
+    if env_id in VEHICLE_TASKS:  # loaded as the multi-corner benchmark (agents.vehicle_bench) loads a run
+        cfg = dict(info["hyperparameters"].get("env_config", {}))
+        probe = vector_env_class(env_id)(1, config=cfg)
+        policy = TrainedPolicy(run, probe.single_observation_space.shape[0])
+        probe.close()
+        return float(episode_returns(policy, cfg, info["validation"]["episodes"], VALIDATION_SEED,
+                                     env_id=env_id).mean())
+    (_, policy, cfg), = resolve_policies([str(run)])
     full = merge_config(task_config(env_id), {**info["hyperparameters"].get("env_config", {}), **cfg})
     return float(episode_returns(policy, full, info["validation"]["episodes"], VALIDATION_SEED).mean())
 

@@ -179,6 +179,12 @@ def test_a_half_car_residual_run_starts_at_the_tuned_law_and_is_evaluated_as_a_r
     from agents.vehicle_bench import _run_label  # the benchmark table's row names the law under the residual
 
     assert _run_label(str(run)).startswith("residual on hybrid `")
+    from agents.shipping import ship  # and it ships: the copy reproduces the recorded validation return
+
+    dest = ship(run, "res_half", tmp_path / "models")
+    shipped = json.loads((dest / "run_info.json").read_text())["shipped"]["validation_return"]
+    assert shipped == pytest.approx(info["best_validation_return"], rel=1e-9)
+    assert (tmp_path / "models" / "best_MRHalfCar-v0").resolve() == dest.resolve()
 
 
 def test_a_multi_corner_task_takes_its_own_laws():
