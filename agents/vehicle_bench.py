@@ -276,7 +276,7 @@ def _run_label(folder: str) -> str:
     steps = info.get("num_timesteps") or info["hyperparameters"].get("n_timesteps", 0)
     algo = info["algo"]
     name = f"residual on {info['hyperparameters'].get('law', 'hybrid')}" if algo == "residual" else algo.upper()
-    return f"{name} `{folder}` ({steps / 1e6:.2g} M steps)"
+    return f"{name} `{folder}` ({steps / 1e6:.3g} M steps)"
 
 
 def main(argv: Sequence[str] | None = None) -> None:
