@@ -137,8 +137,14 @@ def _run_observation(folder: Path) -> dict[str, Any]:
 
 def load_trained(folder: str | Path) -> TrainedPolicy:
     """A run folder (e.g. ``models/<name>``) as a controller: its model with its normalisation, and as
-    ``observation_config`` the observation it was trained on (what the env must give it)."""
+    ``observation_config`` the observation it was trained on (what the env must give it). A half- or
+    full-car run acts on its task's observation (``vehicle_bench.policy_for`` runs it there)."""
     folder = Path(folder)
+    vehicle = _vehicle_task(folder)
+    if vehicle is not None:
+        from .vehicle_bench import policy_for
+
+        return policy_for(vehicle, str(folder))
     obs = _run_observation(folder)
     try:
         dim = MRQuarterCarVectorEnv(1, config={"observation": obs}).single_observation_space.shape[0]
@@ -147,6 +153,17 @@ def load_trained(folder: str | Path) -> TrainedPolicy:
     policy = TrainedPolicy(folder, dim)
     policy.observation_config = obs
     return policy
+
+
+def _vehicle_task(folder: Path) -> str | None:
+    """The multi-corner task a run folder was trained on, else None."""
+    from .training import VEHICLE_TASKS
+
+    try:
+        env_id = json.loads((folder / "run_info.json").read_text()).get("env_id")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return env_id if env_id in VEHICLE_TASKS else None
 
 
 def _seed_set(folder: Path, obs_dim: int) -> tuple[str, SeedSet] | None:

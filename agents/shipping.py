@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from .multi_seed import member_dir, read_manifest
-from .training import BEST_NORMALIZE, ENV_ID, VALIDATION_SEED, _algo_class
+from .training import BEST_NORMALIZE, ENV_ID, VALIDATION_SEED, VEHICLE_TASKS, _algo_class
 
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 FILES = ("best_model.zip", BEST_NORMALIZE, "config.yml", "run_info.json")
@@ -57,7 +57,7 @@ def validation_return(run: Path) -> float:
 
     from .policies import TrainedPolicy, resolve_policies
     from .rollout import episode_returns
-    from .training import VEHICLE_TASKS, vector_env_class
+    from .training import vector_env_class
 
     info = json.loads((run / "run_info.json").read_text())
     env_id = info.get("env_id", ENV_ID)
@@ -149,8 +149,10 @@ def write_index(models: Path) -> None:
              "`make_controller(\"models/<name>\")` loads it as a controller. Validation return: the mean return on",
              "the 16 validation roads of `train.py` (seed 424242), as the shipped copy gives it (tested:",
              "`tests/agents/test_shipped_models.py`); suite: the mean over the benchmark's 9 ISO scenarios and the",
-             "mean share of the passive-to-oracle gap closed there (`scripts/learned.sh`). `best_<env id>` links",
-             "to the best model of each task. Made by `python -m agents.shipping RUN --name NAME`.", "",
+             "mean share of the passive-to-oracle gap closed there (`scripts/learned.sh`; for the half and full car",
+             "the mean over their own suite's 9 ISO scenarios, `agents.vehicle_bench`, which has no oracle).",
+             "`best_<env id>` links to the best model of each task. Made by `python -m agents.shipping RUN --name",
+             "NAME`.", "",
              "| name | algorithm | env id | training seed | steps | validation return | suite return | gap closed |",
              "|---|---|---|---|---|---|---|---|"]
     for name, info in _shipped(models):
@@ -173,7 +175,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--name", required=True, help="the folder under models/")
     p.add_argument("--models", default=str(MODELS_DIR), help="the models folder (default: the repository's)")
     p.add_argument("--metrics", help="an evaluate.py metrics.json holding the source's rows (its label), for the "
-                   "suite columns")
+                   "suite columns (a half- or full-car run is benchmarked on its task's suite without it)")
     p.add_argument("--label", help="the source's label in --metrics (default: the one row label naming it)")
     p.add_argument("--force", action="store_true", help="replace models/<name>")
     args = p.parse_args(argv)
@@ -181,9 +183,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         p.error(f"{args.source}: no such run folder")
     try:
         suite = None
+        best = best_member(Path(args.source))
         if args.metrics:
-            seed = json.loads((best_member(Path(args.source)) / "run_info.json").read_text())["seed"]
+            seed = json.loads((best / "run_info.json").read_text())["seed"]
             suite = _suite_figures(Path(args.metrics), args.label or Path(args.source).name, seed)
+        elif json.loads((best / "run_info.json").read_text()).get("env_id") in VEHICLE_TASKS:
+            suite = _vehicle_suite_figures(best)
         dest = ship(Path(args.source), args.name, Path(args.models), args.force, suite)
     except (ShippingError, OSError) as exc:
         print(f"shipping: error: {exc}", file=sys.stderr)
@@ -191,6 +196,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     info = json.loads((dest / "run_info.json").read_text())
     print(f"{info['shipped']['from']} → {dest} (validation return {info['shipped']['validation_return']:.1f})")
     return 0
+
+
+def _vehicle_suite_figures(run: Path) -> dict[str, float]:
+    """A multi-corner run's mean return over its task's ISO scenarios (``agents.vehicle_bench``; no oracle
+    there, so no gap closed)."""
+    from .suite import ISO_PREFIX
+    from .vehicle_bench import evaluate
+
+    env_id = json.loads((run / "run_info.json").read_text())["env_id"]
+    result = evaluate(env_id, {}, (str(run),))
+    scenarios = result["laws"][str(run)]["scenarios"]
+    return {"return": float(np.mean([v for s, v in scenarios.items() if s.startswith(ISO_PREFIX)]))}
 
 
 def _suite_figures(metrics: Path, label: str, seed: int) -> dict[str, float]:

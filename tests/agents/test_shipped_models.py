@@ -14,7 +14,7 @@ def test_the_repository_ships_a_model_for_each_task_it_benchmarks_learning_on():
     from agents.policies import has_model
 
     assert (MODELS / "README.md").is_file()
-    for task in ("MRQuarterCar-v0", "MRQuarterCarPreview-v0", "MRQuarterCarPreview-v1"):
+    for task in ("MRQuarterCar-v0", "MRQuarterCarPreview-v0", "MRQuarterCarPreview-v1", "MRHalfCar-v0"):
         link = MODELS / f"best_{task}"
         assert link.is_symlink() and has_model(link), task
         assert json.loads((link / "run_info.json").read_text())["env_id"] == task
@@ -46,3 +46,14 @@ def test_make_controller_loads_a_shipped_model(task):
     action, _ = c.predict(np.zeros((3, dim), np.float32))
     assert action.shape == (3, 1) and np.all((action >= 0) & (action <= 2))
     assert c.observation_config.get("preview_steps", 0) == (25 if "Preview" in task else 0)
+
+
+@pytest.mark.parametrize("task,dampers", [("MRHalfCar-v0", 2)])
+def test_make_controller_loads_a_shipped_multi_corner_model(task, dampers):
+    import numpy as np
+
+    from agents.baselines import make_controller
+
+    c = make_controller(str(MODELS / f"best_{task}"))
+    action, _ = c.predict(np.zeros((3, 6 * dampers), np.float32))
+    assert action.shape == (3, dampers) and np.all((action >= 0) & (action <= 2))
