@@ -122,6 +122,16 @@ class ResidualModel:
         obs = np.asarray(observation, dtype=np.float64)
         return self.act(self.theta[None], obs[None])[0].astype(np.float32), None
 
+    def input_sensitivity(self, obs: np.ndarray) -> np.ndarray:
+        """Mean |∂(network output a)/∂(standardised input d)| over the observations ``obs`` (N, D): (A, D),
+        how much each damper's correction leans on each sensor (the law and the final clip left out)."""
+        h, a, i = self.hidden, self.actions, self.hidden * self.dim
+        w1, b1 = self.theta[:i].reshape(h, self.dim), self.theta[i:i + h]
+        w2 = self.theta[i + h:i + h + a * h].reshape(a, h)
+        x = np.clip((np.asarray(obs, dtype=np.float64) - self.mean) / self.std, -10.0, 10.0)
+        slope = 1.0 - np.tanh(x @ w1.T + b1) ** 2  # tanh' per sample and hidden unit
+        return np.abs(np.einsum("ah,nh,hd->nad", w2, slope, w1)).mean(axis=0)
+
     def with_theta(self, theta: np.ndarray) -> ResidualModel:
         return ResidualModel(self.law_name, self.law_values, self.mean, self.std, self.hidden, self.v_max, theta,
                              self.vehicle)

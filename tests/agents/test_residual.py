@@ -195,3 +195,40 @@ def test_a_multi_corner_task_takes_its_own_laws():
         check_hyperparameters("residual", {**TINY, "law": "modal_skyhook"}, "r.yml", "MRQuarterCar-v0")
     with pytest.raises(ConfigError, match="law"):  # the quarter car's LQR is not a vehicle law
         check_hyperparameters("residual", {**TINY, "law": "clipped_optimal"}, "r.yml", "MRHalfCar-v0")
+
+
+def test_input_sensitivity_is_the_mean_slope_of_each_dampers_correction():
+    # against central differences of the correction alone: the same law under both weight vectors, a
+    # large output bias so that no command is clipped
+    from agents.residual import ResidualModel
+
+    rng = np.random.default_rng(4)
+    model = ResidualModel("hybrid", {"alpha": 0.9, "gain": 4.0}, np.zeros(12), np.full(12, 0.5), hidden=3,
+                          v_max=1e6, vehicle={"env_id": "MRHalfCar-v0", "env_config": {}})
+    theta = rng.normal(size=model.size)
+    theta[-2:] = 100.0  # b₂
+    bias_only = theta.copy()
+    bias_only[3 * 12 + 3:-2] = 0.0  # W₂ = 0: the law plus b₂
+    obs = rng.normal(0.0, 0.5, (40, 12))
+    eps, slopes = 1e-6, np.zeros((40, 2, 12))
+    for d in range(12):
+        step = np.zeros(12)
+        step[d] = eps
+        pair = np.stack([theta, bias_only])
+        up, down = model.act(pair, np.stack([obs + step] * 2)), model.act(pair, np.stack([obs - step] * 2))
+        slopes[:, :, d] = ((up[0] - up[1]) - (down[0] - down[1])) / (2 * eps) * 0.5  # per standardised unit
+    assert np.allclose(model.with_theta(theta).input_sensitivity(obs), np.abs(slopes).mean(0), rtol=1e-5, atol=1e-8)
+
+
+def test_residual_inputs_script_reports_each_dampers_shares(tmp_path):
+    res = subprocess.run([sys.executable, str(ROOT / "scripts" / "residual_inputs.py"),
+                          str(ROOT / "models" / "best_MRHalfCar-v0"), "--cars", "2"], capture_output=True, text=True,
+                         timeout=600, cwd=ROOT)
+    assert res.returncode == 0, res.stderr
+    rows = [line for line in res.stdout.splitlines() if line.startswith(("| front |", "| rear |"))]
+    shares = [[float(v.strip(" %")) for v in row.split("|")[2:4]] for row in rows]
+    assert len(shares) == 2 and all(abs(sum(s) - 100.0) < 0.2 for s in shares)
+    bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "residual_inputs.py"),
+                          str(ROOT / "models" / "best_MRQuarterCar-v0")], capture_output=True, text=True, timeout=600,
+                         cwd=ROOT)
+    assert bad.returncode == 2 and "not a residual run of" in bad.stderr

@@ -14,7 +14,8 @@ def test_the_repository_ships_a_model_for_each_task_it_benchmarks_learning_on():
     from agents.policies import has_model
 
     assert (MODELS / "README.md").is_file()
-    for task in ("MRQuarterCar-v0", "MRQuarterCarPreview-v0", "MRQuarterCarPreview-v1", "MRHalfCar-v0"):
+    for task in ("MRQuarterCar-v0", "MRQuarterCarPreview-v0", "MRQuarterCarPreview-v1", "MRHalfCar-v0",
+                 "MRFullCar-v0"):
         link = MODELS / f"best_{task}"
         assert link.is_symlink() and has_model(link), task
         assert json.loads((link / "run_info.json").read_text())["env_id"] == task
@@ -48,7 +49,7 @@ def test_make_controller_loads_a_shipped_model(task):
     assert c.observation_config.get("preview_steps", 0) == (25 if "Preview" in task else 0)
 
 
-@pytest.mark.parametrize("task,dampers", [("MRHalfCar-v0", 2)])
+@pytest.mark.parametrize("task,dampers", [("MRHalfCar-v0", 2), ("MRFullCar-v0", 4)])
 def test_make_controller_loads_a_shipped_multi_corner_model(task, dampers):
     import numpy as np
 

@@ -1,0 +1,13 @@
+MRFullCar-v0:
+  normalize: false
+  eval_episodes: 16
+  n_timesteps: 204800000
+  eval_freq: 10240000
+  population: 32
+  roads: 16
+  sigma: 0.1
+  law: hybrid
+  policy_kwargs:
+    net_arch:
+    - 8
+  env_config: {}
