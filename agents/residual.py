@@ -34,7 +34,8 @@ import numpy as np
 from .training import VALIDATION_SEED, ConfigError, InterruptFlag, RunSetup, model_of, vector_env_class, write_record
 
 RESIDUAL_KEYS = {"n_timesteps", "policy", "population", "roads", "sigma", "law", "policy_kwargs", "eval_freq",
-                 "eval_episodes", "env_config", "normalize", "n_envs", "checkpoint_freq"}
+                 "eval_episodes", "env_config", "normalize", "n_envs", "checkpoint_freq", "inputs"}
+INPUTS = ("all", "own_corner")  # what each damper's correction reads (ResidualModel)
 NORMALISATION_SEED = 555  # the roads the observation statistics come from (not a training, tuning or validation seed)
 
 
@@ -65,6 +66,10 @@ def check_residual(hp: Mapping[str, Any], source: str, env_id: str | None = None
         raise ConfigError(f"{source}: policy_kwargs.net_arch must be one hidden layer, e.g. [8], got {arch!r}")
     if hp.get("normalize", False) is not False:
         raise ConfigError(f"{source}: normalize must be false for residual (the model standardises its input itself)")
+    inputs = hp.get("inputs", "all")
+    if inputs not in INPUTS or (inputs == "own_corner" and env_id not in VEHICLE_TASKS):
+        raise ConfigError(f"{source}: inputs must be one of {', '.join(INPUTS)} (own_corner: each damper's correction "
+                          f"from its own corner's sensors, a multi-corner task only), got {inputs!r}")
 
 
 class ResidualModel:
@@ -72,49 +77,69 @@ class ResidualModel:
     vectors at once on observations (P, R, D). ``theta`` holds W₁ (hidden × D, row-major), b₁, W₂ (A ×
     hidden, row-major), b₂ (A) — for the quarter car (A = 1) the layout of the models shipped before the
     multi-corner tasks. ``vehicle``: the multi-corner task's env id and env config the law is built for
-    (None: the quarter car)."""
+    (None: the quarter car). ``inputs="own_corner"`` (multi-corner tasks; the ablation of the coupling):
+    each damper's correction is a network of its own, ``hidden`` units on its own corner's six sensors
+    alone; ``theta`` then holds W₁ (A × hidden × 6), b₁ (A × hidden), w₂ (A × hidden), b₂ (A)."""
 
     def __init__(self, law: str, law_values: Mapping[str, float], mean: np.ndarray, std: np.ndarray, hidden: int,
                  v_max: float, theta: np.ndarray | None = None,
-                 vehicle: Mapping[str, Any] | None = None) -> None:
+                 vehicle: Mapping[str, Any] | None = None, inputs: str = "all") -> None:
         from gymnasium import spaces
 
         self.law_name, self.law_values = law, {k: float(v) for k, v in law_values.items()}
         self.vehicle = None if vehicle is None else {"env_id": str(vehicle["env_id"]),
                                                      "env_config": dict(vehicle.get("env_config") or {})}
-        self.law, self.actions = self._make_law(v_max)
+        if inputs not in INPUTS or (inputs == "own_corner" and self.vehicle is None):
+            raise ValueError(f"inputs must be one of {', '.join(INPUTS)} (own_corner: a multi-corner task only), "
+                             f"got {inputs!r}")
+        self.inputs = inputs
+        self.law, self.actions, self._cols = self._make_law(v_max)
         self.mean, self.std = np.asarray(mean, dtype=np.float64), np.asarray(std, dtype=np.float64)
         self.hidden, self.v_max, self.dim = int(hidden), float(v_max), len(self.mean)
-        self.size = self.hidden * self.dim + self.hidden + self.actions * (self.hidden + 1)
+        h, a = self.hidden, self.actions
+        # W₁'s size: the entries the search starts random (the hidden features)
+        self.w1_size = h * self.dim if inputs == "all" else a * h * self._cols.shape[1]
+        self.size = self.w1_size + h + a * (h + 1) if inputs == "all" else self.w1_size + 2 * a * h + a
         self.theta = np.zeros(self.size) if theta is None else np.asarray(theta, dtype=np.float64)
         if self.theta.shape != (self.size,):
             raise ValueError(f"theta must hold {self.size} weights, got shape {self.theta.shape}")
         self.observation_space = spaces.Box(-np.inf, np.inf, (self.dim,), np.float32)
 
-    def _make_law(self, v_max: float) -> tuple[Any, int]:
-        """The law and the number of dampers it drives."""
+    def _make_law(self, v_max: float) -> tuple[Any, int, np.ndarray | None]:
+        """The law, the number of dampers it drives, and each damper's corner's sensor columns."""
         if self.vehicle is None:
             from .baselines import make_controller
 
-            return make_controller(self.law_name, v_max=v_max, tuned=False, **self.law_values), 1
+            return make_controller(self.law_name, v_max=v_max, tuned=False, **self.law_values), 1, None
         from .training import vector_env_class
-        from .vehicle_laws import make_vehicle_controller
+        from .vehicle_laws import corner_columns, make_vehicle_controller
 
         probe = vector_env_class(self.vehicle["env_id"])(1, config=self.vehicle["env_config"])
         try:
             return (make_vehicle_controller(self.law_name, probe, self.law_values),
-                    int(probe.single_action_space.shape[0]))
+                    int(probe.single_action_space.shape[0]),
+                    corner_columns(probe.observation_names, probe.batch.vehicle.params.corner_names))
         finally:
             probe.close()
+
+    def _own_corner_weights(self, thetas: np.ndarray) -> tuple[np.ndarray, ...]:
+        p, (a, k), h = len(thetas), self._cols.shape, self.hidden
+        i = self.w1_size
+        return (thetas[:, :i].reshape(p, a, h, k), thetas[:, i:i + a * h].reshape(p, a, h),
+                thetas[:, i + a * h:i + 2 * a * h].reshape(p, a, h), thetas[:, i + 2 * a * h:])
 
     def act(self, thetas: np.ndarray, obs: np.ndarray) -> np.ndarray:
         """Volts (P, R, A) of the P weight vectors ``thetas`` on their observations (P, R, D)."""
         p, r, d = obs.shape
         h, a, i = self.hidden, self.actions, self.hidden * d
         base = np.reshape(self.law.predict(obs.reshape(p * r, d))[0], (p, r, a))
+        x = np.clip((obs - self.mean) / self.std, -10.0, 10.0)  # as VecNormalize clips
+        if self.inputs == "own_corner":
+            w1, b1, w2, b2 = self._own_corner_weights(thetas)
+            hid = np.tanh(np.einsum("pahk,prak->prah", w1, x[:, :, self._cols]) + b1[:, None])
+            return np.clip(base + np.einsum("pah,prah->pra", w2, hid) + b2[:, None, :], 0.0, self.v_max)
         w1, b1 = thetas[:, :i].reshape(p, h, d), thetas[:, i:i + h]
         w2, b2 = thetas[:, i + h:i + h + a * h].reshape(p, a, h), thetas[:, i + h + a * h:]
-        x = np.clip((obs - self.mean) / self.std, -10.0, 10.0)  # as VecNormalize clips
         hid = np.tanh(np.einsum("phd,prd->prh", w1, x) + b1[:, None, :])
         return np.clip(base + np.einsum("pah,prh->pra", w2, hid) + b2[:, None, :], 0.0, self.v_max)
 
@@ -126,20 +151,29 @@ class ResidualModel:
         """Mean |∂(network output a)/∂(standardised input d)| over the observations ``obs`` (N, D): (A, D),
         how much each damper's correction leans on each sensor (the law and the final clip left out)."""
         h, a, i = self.hidden, self.actions, self.hidden * self.dim
+        x = np.clip((np.asarray(obs, dtype=np.float64) - self.mean) / self.std, -10.0, 10.0)
+        if self.inputs == "own_corner":  # zero on the other corners' sensors
+            w1, b1, w2, _ = (v[0] for v in self._own_corner_weights(self.theta[None]))
+            slope = 1.0 - np.tanh(np.einsum("ahk,nak->nah", w1, x[:, self._cols]) + b1) ** 2
+            out = np.zeros((a, self.dim))
+            for c in range(a):
+                out[c, self._cols[c]] = np.abs(np.einsum("h,nh,hk->nk", w2[c], slope[:, c], w1[c])).mean(axis=0)
+            return out
         w1, b1 = self.theta[:i].reshape(h, self.dim), self.theta[i:i + h]
         w2 = self.theta[i + h:i + h + a * h].reshape(a, h)
-        x = np.clip((np.asarray(obs, dtype=np.float64) - self.mean) / self.std, -10.0, 10.0)
         slope = 1.0 - np.tanh(x @ w1.T + b1) ** 2  # tanh' per sample and hidden unit
         return np.abs(np.einsum("ah,nh,hd->nad", w2, slope, w1)).mean(axis=0)
 
     def with_theta(self, theta: np.ndarray) -> ResidualModel:
         return ResidualModel(self.law_name, self.law_values, self.mean, self.std, self.hidden, self.v_max, theta,
-                             self.vehicle)
+                             self.vehicle, self.inputs)
 
     def save(self, path: str | Path) -> None:
         meta = {"law": self.law_name, "law_values": self.law_values, "hidden": self.hidden, "v_max": self.v_max}
         if self.vehicle is not None:
             meta["vehicle"] = self.vehicle
+        if self.inputs != "all":
+            meta["inputs"] = self.inputs
         with open(path, "wb") as fh:  # a file object: np.savez would append .npz to a temporary name
             np.savez(fh, theta=self.theta, mean=self.mean, std=self.std, meta=np.array(json.dumps(meta)))
 
@@ -149,7 +183,7 @@ class ResidualModel:
         with np.load(path, allow_pickle=False) as data:
             meta = json.loads(str(data["meta"]))
             return cls(meta["law"], meta["law_values"], data["mean"], data["std"], meta["hidden"], meta["v_max"],
-                       data["theta"], meta.get("vehicle"))
+                       data["theta"], meta.get("vehicle"), meta.get("inputs", "all"))
 
 
 def tuned_law(name: str, env_id: str, venv: Any) -> Any:
@@ -217,11 +251,12 @@ def run_residual(setup: RunSetup, log: Callable[[str], None] | None = None) -> d
         law = tuned_law(hp.get("law", "hybrid"), env_id, venv)
         hidden = int(dict(hp.get("policy_kwargs", {})).get("net_arch", [8])[0])
         model = ResidualModel(law.name, law.values, *observation_statistics(law, cfg, env_id), hidden, v_max,
-                              vehicle={"env_id": env_id, "env_config": cfg} if vehicle else None)
+                              vehicle={"env_id": env_id, "env_config": cfg} if vehicle else None,
+                              inputs=hp.get("inputs", "all"))
         write_record(setup)
         rng = np.random.default_rng(setup.seed)
         x0 = np.zeros(model.size)
-        x0[: hidden * model.dim] = rng.normal(0.0, 0.5, hidden * model.dim)  # features on, output off: the law
+        x0[: model.w1_size] = rng.normal(0.0, 0.5, model.w1_size)  # features on, output off: the law
         es = cma.CMAEvolutionStrategy(x0, float(hp.get("sigma", 0.1)),
                                       {"popsize": population, "seed": setup.seed + 1, "verbose": -9})
 

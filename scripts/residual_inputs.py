@@ -50,8 +50,9 @@ def main(argv: list[str] | None = None) -> int:
     print("| damper | " + " | ".join(corners) + " |")
     print("|---|" + "---|" * len(corners))
     for a, c in enumerate(corners):
-        shares = [100.0 * sens[a, cols[k]].sum() / sens[a].sum() for k in corners]
-        print(f"| {c} | " + " | ".join(f"{v:.1f} %" for v in shares) + " |")
+        total = sens[a].sum()  # zero for a model whose output weights are zero (the law itself)
+        shares = [f"{100.0 * sens[a, cols[k]].sum() / total:.1f} %" if total > 0 else "–" for k in corners]
+        print(f"| {c} | " + " | ".join(shares) + " |")
     return 0
 
 

@@ -197,18 +197,19 @@ def test_a_multi_corner_task_takes_its_own_laws():
         check_hyperparameters("residual", {**TINY, "law": "clipped_optimal"}, "r.yml", "MRHalfCar-v0")
 
 
-def test_input_sensitivity_is_the_mean_slope_of_each_dampers_correction():
+@pytest.mark.parametrize("inputs", ["all", "own_corner"])
+def test_input_sensitivity_is_the_mean_slope_of_each_dampers_correction(inputs):
     # against central differences of the correction alone: the same law under both weight vectors, a
     # large output bias so that no command is clipped
     from agents.residual import ResidualModel
 
     rng = np.random.default_rng(4)
     model = ResidualModel("hybrid", {"alpha": 0.9, "gain": 4.0}, np.zeros(12), np.full(12, 0.5), hidden=3,
-                          v_max=1e6, vehicle={"env_id": "MRHalfCar-v0", "env_config": {}})
+                          v_max=1e6, vehicle={"env_id": "MRHalfCar-v0", "env_config": {}}, inputs=inputs)
     theta = rng.normal(size=model.size)
     theta[-2:] = 100.0  # b₂
     bias_only = theta.copy()
-    bias_only[3 * 12 + 3:-2] = 0.0  # W₂ = 0: the law plus b₂
+    bias_only[model.w1_size:-2] = 0.0  # b₁ and W₂ zero: the law plus b₂
     obs = rng.normal(0.0, 0.5, (40, 12))
     eps, slopes = 1e-6, np.zeros((40, 2, 12))
     for d in range(12):
@@ -232,3 +233,30 @@ def test_residual_inputs_script_reports_each_dampers_shares(tmp_path):
                           str(ROOT / "models" / "best_MRQuarterCar-v0")], capture_output=True, text=True, timeout=600,
                          cwd=ROOT)
     assert bad.returncode == 2 and "not a residual run of" in bad.stderr
+
+
+def test_an_own_corner_residual_reads_only_its_corners_sensors(tmp_path):
+    from agents.residual import ResidualModel
+    from agents.training import ConfigError, check_hyperparameters
+
+    model = ResidualModel("hybrid", {"alpha": 0.9, "gain": 4.0}, np.zeros(24), np.ones(24), hidden=3, v_max=2.0,
+                          vehicle={"env_id": "MRFullCar-v0", "env_config": {}}, inputs="own_corner")
+    assert model.size == 4 * (3 * 6 + 3 + 3) + 4
+    rng = np.random.default_rng(8)
+    theta = rng.normal(0.0, 0.3, model.size)
+    obs = rng.normal(0.0, 0.3, (5, 24))
+    moved = obs.copy()
+    moved[:, model._cols[1]] += 1.0  # the front right corner's sensors only
+    diff = np.abs(model.act(theta[None], moved[None])[0] - model.act(theta[None], obs[None])[0]).max(axis=0)
+    assert diff[1] > 0 and np.all(diff[[0, 2, 3]] == 0.0)  # the per-corner law reads its own corner too
+    sens = model.with_theta(theta).input_sensitivity(obs)
+    off = np.ones((4, 24), bool)
+    for c in range(4):
+        off[c, model._cols[c]] = False
+    assert np.all(sens[off] == 0.0) and np.all(sens[~off] > 0.0)
+    model.with_theta(theta).save(tmp_path / "m.npz")
+    assert ResidualModel.load(tmp_path / "m.npz").inputs == "own_corner"
+    with pytest.raises(ConfigError, match="inputs"):  # a quarter car has no other corner to leave out
+        check_hyperparameters("residual", {**TINY, "inputs": "own_corner"}, "r.yml", "MRQuarterCar-v0")
+    with pytest.raises(ConfigError, match="inputs"):
+        check_hyperparameters("residual", {**TINY, "inputs": "some"}, "r.yml", "MRHalfCar-v0")
