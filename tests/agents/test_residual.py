@@ -221,18 +221,19 @@ def test_input_sensitivity_is_the_mean_slope_of_each_dampers_correction(inputs):
     assert np.allclose(model.with_theta(theta).input_sensitivity(obs), np.abs(slopes).mean(0), rtol=1e-5, atol=1e-8)
 
 
-def test_residual_inputs_script_reports_each_dampers_shares(tmp_path):
-    res = subprocess.run([sys.executable, str(ROOT / "scripts" / "residual_inputs.py"),
-                          str(ROOT / "models" / "best_MRHalfCar-v0"), "--cars", "2"], capture_output=True, text=True,
-                         timeout=600, cwd=ROOT)
-    assert res.returncode == 0, res.stderr
-    rows = [line for line in res.stdout.splitlines() if line.startswith(("| front |", "| rear |"))]
+def test_residual_inputs_script_reports_each_dampers_shares(capsys):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("residual_inputs", ROOT / "scripts" / "residual_inputs.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    assert script.main([str(ROOT / "models" / "best_MRHalfCar-v0"), "--cars", "2"]) == 0
+    rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith(("| front |", "| rear |"))]
     shares = [[float(v.strip(" %")) for v in row.split("|")[2:4]] for row in rows]
     assert len(shares) == 2 and all(abs(sum(s) - 100.0) < 0.2 for s in shares)
-    bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "residual_inputs.py"),
-                          str(ROOT / "models" / "best_MRQuarterCar-v0")], capture_output=True, text=True, timeout=600,
-                         cwd=ROOT)
-    assert bad.returncode == 2 and "not a residual run of" in bad.stderr
+    with pytest.raises(SystemExit) as bad:  # a quarter-car model: named, no traceback
+        script.main([str(ROOT / "models" / "best_MRQuarterCar-v0")])
+    assert bad.value.code == 2 and "not a residual run of" in capsys.readouterr().err
 
 
 def test_an_own_corner_residual_reads_only_its_corners_sensors(tmp_path):
