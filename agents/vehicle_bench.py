@@ -269,13 +269,18 @@ def markdown(env_id: str, result: Mapping[str, Any], params: Mapping[str, Mappin
 
 def _run_label(folder: str) -> str:
     """"PPO `runs/x` (2 M steps)" for a run folder or seed set (its first member's record); a residual
-    search names its law ("residual on hybrid")."""
+    search names its law and, where not all of them, its inputs ("residual on hybrid, own-corner inputs")."""
     import json
 
     info = json.loads((Path(members(folder)[0]) / "run_info.json").read_text())
     steps = info.get("num_timesteps") or info["hyperparameters"].get("n_timesteps", 0)
-    algo = info["algo"]
-    name = f"residual on {info['hyperparameters'].get('law', 'hybrid')}" if algo == "residual" else algo.upper()
+    algo, hp = info["algo"], info["hyperparameters"]
+    name = algo.upper()
+    if algo == "residual":
+        inputs = hp.get("inputs", "all")
+        name = f"residual on {hp.get('law', 'hybrid')}"
+        if inputs != "all":
+            name += f", {inputs.replace('_', '-')} inputs"
     return f"{name} `{folder}` ({steps / 1e6:.3g} M steps)"
 
 

@@ -257,6 +257,11 @@ def test_an_own_corner_residual_reads_only_its_corners_sensors(tmp_path):
     assert np.all(sens[off] == 0.0) and np.all(sens[~off] > 0.0)
     model.with_theta(theta).save(tmp_path / "m.npz")
     assert ResidualModel.load(tmp_path / "m.npz").inputs == "own_corner"
+    from agents.vehicle_bench import _run_label  # the benchmark's row says so
+
+    (tmp_path / "run_info.json").write_text(json.dumps({"algo": "residual", "num_timesteps": 2e6, "hyperparameters": {
+        "law": "hybrid", "inputs": "own_corner"}}))
+    assert _run_label(str(tmp_path)) == f"residual on hybrid, own-corner inputs `{tmp_path}` (2 M steps)"
     with pytest.raises(ConfigError, match="inputs"):  # a quarter car has no other corner to leave out
         check_hyperparameters("residual", {**TINY, "inputs": "own_corner"}, "r.yml", "MRQuarterCar-v0")
     with pytest.raises(ConfigError, match="inputs"):
