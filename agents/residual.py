@@ -22,6 +22,7 @@ it like any run. Budget: ``n_timesteps`` env steps, in whole generations of popu
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 import time
@@ -100,9 +101,7 @@ class ResidualModel:
         # W₁'s size: the entries the search starts random (the hidden features)
         self.w1_size = h * self.dim if inputs == "all" else a * h * self._cols.shape[1]
         self.size = self.w1_size + h + a * (h + 1) if inputs == "all" else self.w1_size + 2 * a * h + a
-        self.theta = np.zeros(self.size) if theta is None else np.asarray(theta, dtype=np.float64)
-        if self.theta.shape != (self.size,):
-            raise ValueError(f"theta must hold {self.size} weights, got shape {self.theta.shape}")
+        self._set_theta(np.zeros(self.size) if theta is None else theta)
         self.observation_space = spaces.Box(-np.inf, np.inf, (self.dim,), np.float32)
 
     def _make_law(self, v_max: float) -> tuple[Any, int, np.ndarray | None]:
@@ -164,9 +163,16 @@ class ResidualModel:
         slope = 1.0 - np.tanh(x @ w1.T + b1) ** 2  # tanh' per sample and hidden unit
         return np.abs(np.einsum("ah,nh,hd->nad", w2, slope, w1)).mean(axis=0)
 
+    def _set_theta(self, theta: np.ndarray) -> None:
+        self.theta = np.asarray(theta, dtype=np.float64)
+        if self.theta.shape != (self.size,):
+            raise ValueError(f"theta must hold {self.size} weights, got shape {self.theta.shape}")
+
     def with_theta(self, theta: np.ndarray) -> ResidualModel:
-        return ResidualModel(self.law_name, self.law_values, self.mean, self.std, self.hidden, self.v_max, theta,
-                             self.vehicle, self.inputs)
+        """The same model with other weights (the law, a stateless controller, shared: no env is built)."""
+        clone = copy.copy(self)
+        clone._set_theta(theta)
+        return clone
 
     def save(self, path: str | Path) -> None:
         meta = {"law": self.law_name, "law_values": self.law_values, "hidden": self.hidden, "v_max": self.v_max}
@@ -191,7 +197,6 @@ def tuned_law(name: str, env_id: str, venv: Any) -> Any:
     ``configs/vehicle_baselines.yml`` for a multi-corner task), on ``venv``'s damper range."""
     from .training import VEHICLE_TASKS
 
-    v_max = float(venv.single_action_space.high[0])
     if env_id in VEHICLE_TASKS:
         from .vehicle_bench import TUNED, tuned_params
         from .vehicle_laws import make_vehicle_controller
@@ -203,7 +208,7 @@ def tuned_law(name: str, env_id: str, venv: Any) -> Any:
         return make_vehicle_controller(name, venv, tuned.get(name))
     from .baselines import make_controller
 
-    return make_controller(name, v_max=v_max, model=model_of(env_id))
+    return make_controller(name, v_max=float(venv.single_action_space.high[0]), model=model_of(env_id))
 
 
 def observation_statistics(law: Any, cfg: Mapping[str, Any], env_id: str) -> tuple[np.ndarray, np.ndarray]:
@@ -261,8 +266,7 @@ def run_residual(setup: RunSetup, log: Callable[[str], None] | None = None) -> d
                                       {"popsize": population, "seed": setup.seed + 1, "verbose": -9})
 
         def validate(theta: np.ndarray) -> np.ndarray:
-            return episode_returns(model.with_theta(theta), cfg, setup.eval_episodes, VALIDATION_SEED,
-                                   env_id=env_id if vehicle else None)
+            return episode_returns(model.with_theta(theta), cfg, setup.eval_episodes, VALIDATION_SEED, env_id=env_id)
 
         start = time.perf_counter()
         done = 0  # generations finished

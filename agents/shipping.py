@@ -184,11 +184,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         suite = None
         best = best_member(Path(args.source))
+        info = json.loads((best / "run_info.json").read_text())
         if args.metrics:
-            seed = json.loads((best / "run_info.json").read_text())["seed"]
-            suite = _suite_figures(Path(args.metrics), args.label or Path(args.source).name, seed)
-        elif json.loads((best / "run_info.json").read_text()).get("env_id") in VEHICLE_TASKS:
-            suite = _vehicle_suite_figures(best)
+            suite = _suite_figures(Path(args.metrics), args.label or Path(args.source).name, info["seed"])
+        elif info.get("env_id") in VEHICLE_TASKS:
+            suite = _vehicle_suite_figures(best, info["env_id"])
         dest = ship(Path(args.source), args.name, Path(args.models), args.force, suite)
     except (ShippingError, OSError) as exc:
         print(f"shipping: error: {exc}", file=sys.stderr)
@@ -198,13 +198,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
-def _vehicle_suite_figures(run: Path) -> dict[str, float]:
+def _vehicle_suite_figures(run: Path, env_id: str) -> dict[str, float]:
     """A multi-corner run's mean return over its task's ISO scenarios (``agents.vehicle_bench``; no oracle
     there, so no gap closed)."""
     from .suite import ISO_PREFIX
     from .vehicle_bench import evaluate
 
-    env_id = json.loads((run / "run_info.json").read_text())["env_id"]
     result = evaluate(env_id, {}, (str(run),))
     scenarios = result["laws"][str(run)]["scenarios"]
     return {"return": float(np.mean([v for s, v in scenarios.items() if s.startswith(ISO_PREFIX)]))}

@@ -20,6 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 def main(argv: list[str] | None = None) -> int:
     from agents.policies import TrainedPolicy
     from agents.training import VEHICLE_TASKS, vector_env_class
+    from agents.vehicle_laws import corner_columns
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("run", type=Path, help="a residual run folder of MRHalfCar-v0 or MRFullCar-v0 (e.g. models/...)")
@@ -44,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
     venv.close()
     sens = policy.model.input_sensitivity(np.concatenate(seen))
     corners = venv.batch.vehicle.params.corner_names
-    cols = {c: [k for k, n in enumerate(venv.observation_names) if n.endswith(f"_{c}")] for c in corners}
+    cols = dict(zip(corners, corner_columns(venv.observation_names, corners), strict=True))
     print(f"{args.run} on {info['env_id']}, {args.cars} episodes from seed {args.seed}: share of each damper's "
           "input sensitivity by corner")
     print("| damper | " + " | ".join(corners) + " |")
