@@ -62,6 +62,9 @@ class ReturnModel:
             raise OracleError("config 'terminate_on_bump_stop' ends episodes early; the oracle needs whole episodes "
                               "(set it to false)")
         batch = CarBatch(cfg, 1)
+        if batch.car.refine_transits:
+            raise OracleError("config 'refine_transits': the oracle's gradients (kernel.tangent) do not follow the "
+                              "refined split yet (set it to false)")
         self.cfg = cfg
         self.params, self.h, self.m, self.dt = batch.params, batch.h, batch.m, batch.dt
         self.v_min, self.v_max = float(batch.car.v_min), float(batch.car.v_max)

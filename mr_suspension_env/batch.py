@@ -56,6 +56,7 @@ def build_car(cfg: Mapping[str, Any]) -> QuarterCar:
         passive=PassiveDamperParams(**cfg["passive_damper"]),
         limits=ChassisLimits(**cfg["limits"]),
         split_reversals=cfg["split_reversals"],
+        refine_transits=cfg["refine_transits"],
     )
 
 

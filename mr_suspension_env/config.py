@@ -86,6 +86,7 @@ def _defaults() -> dict[str, Any]:
         "passive_damper": {},  # overrides of PassiveDamperParams fields
         "limits": {},  # overrides of ChassisLimits fields (tire lift-off, stops); none in v0
         "split_reversals": False,  # substeps crossing a kink (stroke reversal, lift-off, stop) taken in two pieces
+        "refine_transits": False,  # with split_reversals: pieces where z swings redone in halves (QuarterCar)
     }
 
 
@@ -224,11 +225,15 @@ def validate_config(cfg: Mapping[str, Any]) -> None:
             cls(**cfg[section])
         except (TypeError, ValueError) as exc:
             raise ValueError(f"config {section!r}: {exc}") from None
-    if not isinstance(cfg["split_reversals"], bool):
-        raise ValueError(f"config 'split_reversals' must be true or false, got {cfg['split_reversals']!r}")
+    for key in ("split_reversals", "refine_transits"):
+        if not isinstance(cfg[key], bool):
+            raise ValueError(f"config {key!r} must be true or false, got {cfg[key]!r}")
+    if cfg["refine_transits"] and not cfg["split_reversals"]:
+        raise ValueError("config 'refine_transits' needs 'split_reversals': true (it refines the split scheme)")
     car = QuarterCar(vehicle=VehicleParams(**cfg["vehicle"]), damper=cfg["damper"],
                      mr=MRDamperParams(**cfg["mr_damper"]), passive=PassiveDamperParams(**cfg["passive_damper"]),
-                     limits=ChassisLimits(**cfg["limits"]), split_reversals=cfg["split_reversals"])
+                     limits=ChassisLimits(**cfg["limits"]), split_reversals=cfg["split_reversals"],
+                     refine_transits=cfg["refine_transits"])
     m = int(cfg["substeps"])
     car.check_substep(1.0 / (cfg["control_frequency"] * m),
                       f"config 'substeps' ({m} at control_frequency {cfg['control_frequency']!r} Hz)")

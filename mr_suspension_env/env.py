@@ -110,8 +110,9 @@ class MRQuarterCarEnv(gym.Env):
     `config` layers over `MRQuarterCarEnv.default_config()` (unknown keys raise `ValueError` naming
     them). Keys: `damper`, `control_frequency`, `substeps`, `episode_duration`, `road`, `road_sampler`,
     `reward`, `observation`, `initial_voltage`, `pre_roll`, `terminate_on_bump_stop`, `vehicle`,
-    `mr_damper`, `passive_damper`, `limits`, `split_reversals`. `reset(options={"road": ..., "config":
-    {...}})` changes the road or the keys in `RESET_CONFIG_KEYS` for the coming episodes.
+    `mr_damper`, `passive_damper`, `limits`, `split_reversals`, `refine_transits`.
+    `reset(options={"road": ..., "config": {...}})` changes the road or the keys in `RESET_CONFIG_KEYS`
+    for the coming episodes.
 
     ## Version History
 

@@ -37,6 +37,12 @@ class QuarterCar:
     the reversal (``kernel.one_car.in_two_pieces``): every sample within 1 % of its channel's peak on a
     rough road with a bang-bang command (8 % without), at some cost in speed. v0 keeps the one-piece
     scheme, so its trajectories stay bit-for-bit what they were; v1 splits.
+    ``refine_transits`` (with ``split_reversals``): besides, a substep that crosses no kink but in which z
+    moves by more than its saturation value (the Bouc-Wen transit after a reversal, well under 1 ms)
+    is redone in two halves (``kernel.one_car.in_halves``): every sample of that test within 0.5 % of
+    its peak (v1 1.3 % without). Opt-in for now: off in v0 and v1, whose published numbers it would
+    move; cars that refine take the one-car path at any batch size and ``simulate`` integrates them at
+    the output interval (no dense output), and the oracle refuses them.
     """
 
     vehicle: VehicleParams = field(default_factory=VehicleParams)
@@ -45,12 +51,17 @@ class QuarterCar:
     passive: PassiveDamperParams = field(default_factory=PassiveDamperParams)
     limits: ChassisLimits = field(default_factory=ChassisLimits)
     split_reversals: bool = False
+    refine_transits: bool = False
 
     def __post_init__(self) -> None:
         if self.damper not in DAMPER_NAMES:
             raise ValueError(f"unknown damper {self.damper!r}; choose one of {', '.join(DAMPER_NAMES)}")
         if not isinstance(self.split_reversals, bool):
             raise ValueError(f"split_reversals must be true or false, got {self.split_reversals!r}")
+        if not isinstance(self.refine_transits, bool):
+            raise ValueError(f"refine_transits must be true or false, got {self.refine_transits!r}")
+        if self.refine_transits and not self.split_reversals:
+            raise ValueError("refine_transits refines the split substeps' scheme: it needs split_reversals=True")
         if self.damper == "mr" and self.mr.n != 2.0:
             # The exact stroke map of the kernel is the n = 2 Riccati solution (Table 1 has n = 2).
             raise ValueError(f"the quarter-car kernel supports Bouc-Wen n = 2 (Table 1), got n={self.mr.n!r}")
@@ -82,7 +93,7 @@ class QuarterCar:
         p[layout.P_ALA], p[layout.P_ALB] = d.alpha_a, d.alpha_b
         pack_stroke_map(p, d.A, d.beta, d.gamma)
         p[layout.P_SIGMA] = d.sigma
-        p[layout.P_ZSPLIT] = 1.0 if self.split_reversals else 0.0
+        p[layout.P_ZSPLIT] = (layout.ZSPLIT_REFINED if self.refine_transits else 1.0) if self.split_reversals else 0.0
         lim = self.limits
         p[layout.P_LIFTOFF] = 1.0 if lim.tire_lift_off else 0.0
         p[layout.P_FSTATIC] = v.static_tire_load

@@ -146,7 +146,9 @@ def simulate(
     car.check_substep(dt / m, f"max_substep ({max_substep!r} s, with dt {dt!r} s)")
     # Output finer than the substep needs to be: integrate at the longest stable substep (up to
     # max_substep) and sample in between from RK4's continuous extension (kernel.dense).
-    k = outputs_per_substep(volts, dt, min(max_substep, stable_substep(car)), constant) if m == 1 else 1
+    # (kernel.dense has no refined split, one_car.in_refined, yet: a car that refines is integrated at dt)
+    dense = m == 1 and not car.refine_transits
+    k = outputs_per_substep(volts, dt, min(max_substep, stable_substep(car)), constant) if dense else 1
     params = car.packed
     state = car.initial_state(volts[0])[None, :]
     rec = np.empty((1, n + 1, kernel.N_OUT))

@@ -91,14 +91,19 @@ def rough_bang_bang():
 
 # Worst |ours − Radau| / peak over every 10 ms sample at the default 5 ms substep (Radau rtol 1e-9).
 # The paper's car with split substeps meets 1 % (0.84 % measured; 8.3 % without the split); v1's
-# lift-off and stops leave it at 1.3 % (a_body 1.14 %, damper force 1.27 % measured).
-SAMPLE_TOL = {"v0 split": 0.01, "v1": 0.014}
+# lift-off and stops leave it at 1.3 % (a_body 1.12 %, damper force 1.26 % measured). With the
+# pieces where z swings redone in halves (refine_transits) both meet the issue's 1 %: v0 0.37 %,
+# v1 0.43 % measured (damper force; a_body 0.37 % / 0.39 %).
+SAMPLE_TOL = {"v0 split": 0.01, "v1": 0.014, "v0 refined": 0.01, "v1 refined": 0.01}
+SAMPLE_CARS = {"v0 split": QuarterCar(split_reversals=True), "v1": V1_CAR,
+               "v0 refined": QuarterCar(split_reversals=True, refine_transits=True),
+               "v1 refined": QuarterCar(limits=V1_LIMITS, split_reversals=True, refine_transits=True)}
 
 
 @pytest.mark.parametrize("case", list(SAMPLE_TOL))
 def test_every_sample_matches_radau(rough_bang_bang, case):
     road, volts = rough_bang_bang
-    car = QuarterCar(split_reversals=True) if case == "v0 split" else V1_CAR
+    car = SAMPLE_CARS[case]
     ref = radau_outputs(car, road, volts, 0.01, 0.01, rtol=1e-9, atol=1e-12)
     ours = simulate(road, car, volts, 3.0, 0.01)
     for name in ("a_body", "sws", "dtl", "damper_force"):
@@ -159,6 +164,41 @@ def test_split_substeps_in_blocks_equal_the_one_car_path():
             assert (np.abs(o1[0] - out[i]) <= 1e-11 * scale).all(), damper
             if damper == "passive":  # no exp, no z map: the blocks' split pieces are the one car's, bit for bit
                 np.testing.assert_array_equal(o1[0], out[i])
+
+
+def test_refined_split_where_it_applies_and_where_it_is_refused(rough_bang_bang):
+    road, volts = rough_bang_bang
+    refined = SAMPLE_CARS["v1 refined"]
+    # it redoes some substeps, and only those: off, the same car gives v1's numbers bit for bit
+    a, b = simulate(road, refined, volts, 3.0, 0.01), simulate(road, V1_CAR, volts, 3.0, 0.01)
+    assert not np.array_equal(a.damper_force, b.damper_force)
+    np.testing.assert_array_equal(simulate(road, QuarterCar(limits=V1_LIMITS, split_reversals=True,
+                                                            refine_transits=False), volts, 3.0, 0.01).damper_force,
+                                  b.damper_force)
+    # a batch of any size gives each car's own trajectory (the blocks have no refined split: one car at a time)
+    n, k, m = kernel.PARALLEL_MIN_CARS + 6, 40, 2
+    roads = np.stack([road_samples(ISO8608Road("E", 30.0, 1.0, seed=i), 0, 0.01, m, k) for i in range(n)])
+    cmd = np.random.default_rng(1).choice([0.0, 2.0], (n, k))
+    out, bad = kernel.rollout(np.tile(refined.initial_state(0.0), (n, 1)), cmd, roads, 0.005, m, refined.packed)
+    assert (bad == -1).all()
+    o1, _ = kernel.rollout(refined.initial_state(0.0)[None, :], cmd[-1:], roads[-1:], 0.005, m, refined.packed)
+    np.testing.assert_array_equal(o1[0], out[-1])
+    # output finer than the substep: integrated at the output interval (no dense output for it yet)
+    fine = simulate(road, refined, 2.0, 0.5, 0.001)
+    np.testing.assert_array_equal(fine.damper_force, simulate(road, refined, 2.0, 0.5, 0.001,
+                                                              max_substep=0.001).damper_force)
+    with pytest.raises(ValueError, match="needs split_reversals"):
+        QuarterCar(refine_transits=True)
+    with pytest.raises(ValueError, match="'refine_transits' must be true or false"):
+        merge_config(default_config("v1"), {"refine_transits": "yes"})
+    with pytest.raises(ValueError, match="'refine_transits' needs 'split_reversals'"):
+        merge_config(default_config("v0"), {"refine_transits": True})
+    env = _make("v1", config={"refine_transits": True})
+    env.reset(seed=0)
+    for _ in range(20):
+        obs, reward, *_ = env.step(np.array([2.0], np.float32))
+    assert np.isfinite(obs).all() and np.isfinite(reward)
+    env.close()
 
 
 def test_extreme_roads_stay_in_the_v1_box():

@@ -14,6 +14,7 @@ P_ALA, P_ALB, P_A, P_SIGMA = range(12, 16)
 P_KPOS, P_WPOS, P_KNEG, P_WNEG, P_BNEG_KIND = range(16, 21)
 P_INV_MB, P_INV_MW = 21, 22  # 1/M_B, 1/M_W: multiplications in the hot loop
 P_ZSPLIT = 23  # 1: a substep whose internal stroke reverses is taken in two pieces (one_car.in_two_pieces)
+ZSPLIT_REFINED = 2.0  # P_ZSPLIT's value when, besides, a substep where z swings goes in halves (one_car.in_halves)
 # Chassis limits (params.ChassisLimits): tire lift-off (1/0), the static tire load, the ± stroke to the
 # stops (inf: none) and the stops' k of F = k·δ².
 P_LIFTOFF, P_FSTATIC, P_STROKE, P_KSTOP = range(24, 28)

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from numba import njit, prange
 
-from .layout import KIND_MR, P_KIND, P_SIGMA, P_ZSPLIT
+from .layout import KIND_MR, P_KIND, P_KPOS, P_SIGMA, P_ZSPLIT, ZSPLIT_REFINED
 from .rates import coefficients, finite, hoisted, rates, record, road_quadratic, road_rates
 from .rk4 import increment, stage, weighted
 from .stroke_map import bouc_wen_z
@@ -105,6 +105,56 @@ def in_two_pieces(start, t, v, xr0, xrm, xr1, h, mr, q, p):
     return two_pieces(start, t, v, xr0, xrm, xr1, h, mr, q, p)[1]
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _piece(start, v, lo, hi, xr0, b, a, h, mr, q, p, kinks):
+    """The part [lo, hi] (fractions) of a substep of h as a substep of its own, its road the quadratic
+    x0 + b·τ + a·τ² of the whole one; with ``kinks``, split at a kink it crosses. Returns (its result as
+    :func:`substep`'s, whether it was split)."""
+    hp = (hi - lo) * h
+    f = 0.5 * (lo + hi)
+    x0, xm, x1 = xr0 + lo * (b + lo * a), xr0 + f * (b + f * a), xr0 + hi * (b + hi * a)
+    vr0, vrm, vr1 = road_rates(x0, xm, x1, 1.0 / hp) if q[17] else (0.0, 0.0, 0.0)
+    r = called_substep(start[0], start[1], start[2], start[3], start[4], start[5], start[6], start[7], start[8],
+                       start[9], start[10], v, (xm, vrm), (x1, vr1), hp, math.exp(-p[P_SIGMA] * 0.5 * hp), mr, q, p)
+    t = split_point(start, x0, vr0, r[0], r[2], r[3], r[10], x1, vr1, q) if kinks else 2.0
+    return (in_two_pieces(start, t, v, x0, xm, x1, hp, mr, q, p), True) if t < 1.0 else (r, False)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _swings(start, end, p) -> bool:
+    """Whether z moved by more than its saturation value k₊ = √(A/(β + γ)) from ``start`` to ``end``."""
+    return abs(end[5] - start[5]) > p[P_KPOS]
+
+
+@njit(cache=True, error_model="numpy")  # not inlined: rare, and it would bloat the hot loop
+def in_refined(start, t, v, xr0, xrm, xr1, h, mr, q, p):
+    """A substep split at a kink at fraction t < 1 (:func:`two_pieces`), or one that crosses none but in
+    which z swings (:func:`_swings`; t ≥ 1) in two halves each split at a kink it crosses; either way a
+    piece in which z swings (and, for a half, that crosses no kink) is redone in two halves of its own,
+    each split at a kink. Returns what :func:`substep` returns.
+
+    After a stroke reversal z swings from one saturation to the other over a stroke of about 2k₊/A
+    (34 µm for Table 1's damper), well within 1 ms on a road: the damper force follows that sigmoid, and
+    RK4's stage samples at a 5 ms substep's start, middle and end integrate it poorly. Measured on the
+    rough bang-bang test (every 10 ms sample against Radau): v1 1.26 % of its peak off with the kink
+    split alone, 0.43 % so; every substep halved would give 0.14 %."""
+    b, a = road_quadratic(xr0, xrm, xr1)
+    kink = t < 1.0
+    cut = t if kink else 0.5
+    s = start
+    r = start + (0.0,)  # noqa: RUF005 (numba) typed as the substep result; set by the loop below
+    for k in range(2):
+        lo, hi = (0.0, cut) if k == 0 else (cut, 1.0)
+        r, split = _piece(s, v, lo, hi, xr0, b, a, h, mr, q, p, not kink)
+        if not split and _swings(s, r, p):
+            m = 0.5 * (lo + hi)
+            r = _piece(s, v, lo, m, xr0, b, a, h, mr, q, p, True)[0]
+            r = _piece((r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10]), v, m, hi, xr0, b, a,
+                       h, mr, q, p, True)[0]
+        s = (r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10])
+    return r
+
+
 @njit(cache=True, error_model="numpy")
 def rollout_car(i, states, volts, road, offsets, h, m, p, out):
     """Advance car i over all intervals. Returns the first non-finite interval, or −1; the car's state
@@ -112,6 +162,8 @@ def rollout_car(i, states, volts, road, offsets, h, m, p, out):
     e_half = math.exp(-p[P_SIGMA] * 0.5 * h)
     mr = p[P_KIND] == KIND_MR
     split = p[P_ZSPLIT] != 0.0  # substeps that cross a kink go in two pieces (in_two_pieces)
+    refine = p[P_ZSPLIT] == ZSPLIT_REFINED  # and pieces where z swings, in halves (in_refined)
+    kpos = p[P_KPOS]
     q = hoisted(p)
     inv_h = 1.0 / h
     xb, vb, xw, vw, y, z, u = (states[i, 0], states[i, 1], states[i, 2], states[i, 3], states[i, 4],
@@ -131,7 +183,11 @@ def rollout_car(i, states, volts, road, offsets, h, m, p, out):
             )
             if split:
                 t = split_point(start, x0, vr0, xb, xw, vw, r, x1, vr1, q)
-                if t < 1.0:
+                if refine and (t < 1.0 or abs(z - start[5]) > kpos):  # a kink, or z swings (_swings)
+                    xb, vb, xw, vw, y, z, u, ab, aw, yd, r, fd = in_refined(
+                        start, t, volts[i, kk], x0, xm, x1, h, mr, q, p
+                    )
+                elif t < 1.0:
                     xb, vb, xw, vw, y, z, u, ab, aw, yd, r, fd = in_two_pieces(
                         start, t, volts[i, kk], x0, xm, x1, h, mr, q, p
                     )
@@ -147,4 +203,11 @@ def rollout_car(i, states, volts, road, offsets, h, m, p, out):
 def rollout_serial(states, volts, road, offsets, h, m, p, out, bad):
     """:func:`rollout_car` for every car; bad[i] its result."""
     for i in range(states.shape[0]):
+        bad[i] = rollout_car(i, states, volts, road, offsets, h, m, p, out)
+
+
+@njit(cache=True, error_model="numpy", parallel=True)
+def rollout_cars_parallel(states, volts, road, offsets, h, m, p, out, bad):
+    """:func:`rollout_serial` with the cars shared among the threads (for cars the blocks cannot take)."""
+    for i in prange(states.shape[0]):
         bad[i] = rollout_car(i, states, volts, road, offsets, h, m, p, out)

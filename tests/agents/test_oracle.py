@@ -159,6 +159,8 @@ def test_bad_oracle_and_mpc_settings_are_named():
         solve_scenario({"type": "iso8608", "road_class": "Q", "speed": 20.0, "seed": 1})
     with pytest.raises(OracleError, match="terminate_on_bump_stop"):
         solve_scenario(spec, {"terminate_on_bump_stop": True})
+    with pytest.raises(OracleError, match="refine_transits"):  # the tangent does not follow it
+        solve_scenario(spec, {"refine_transits": True}, model="v1")
     with pytest.raises(OracleError, match="passive car ignores"):
         ReturnModel({**scenario_config(None, "v0", 1.0), "damper": "passive"})
     cfg = scenario_config(None, "v0", 0.1)
