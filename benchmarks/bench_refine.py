@@ -6,9 +6,8 @@ measured side by side in one run.
    5 ms substep), as the worst error in % of the channel's peak: v0 in one-piece substeps, v0 and v1
    split at kinks, v0 and v1 with the refined split.
 2. Cost: one control step (two 5 ms substeps) of 1024 v1 cars on the training roads (the vector env's, 20
-   steps in), random commands, through the kernel alone (all threads): the split on the block path (v1's
-   default) and one car at a time, and the refined split one car at a time (the path it takes for now,
-   as the block path has no refined split yet). Medians of repeats, interleaved.
+   steps in), random commands, through the kernel alone (all threads): the split and the refined split,
+   each on the block path (SIMD, the env's) and one car at a time. Medians of repeats, interleaved.
 
 Run: ``.venv/bin/python benchmarks/bench_refine.py [--repeats N] [--out FILE.md]`` (README's table:
 ``--out docs/results/bench_refine.md``, then ``scripts/results.py splice``).
@@ -84,7 +83,8 @@ def _kernel_cases(rng: np.random.Generator):
 
     return {"v1, split at kinks, blocks (the env's path)": case(step_unchecked, b.params),
             "v1, split at kinks, one car at a time": case(rollout_cars_parallel, b.params),
-            "v1, refined split, one car at a time (the env's path)": case(step_unchecked, refined)}
+            "v1, refined split, blocks (the env's path)": case(step_unchecked, refined),
+            "v1, refined split, one car at a time": case(rollout_cars_parallel, refined)}
 
 
 def main() -> None:
@@ -102,10 +102,10 @@ def main() -> None:
         for name, run in cases.items():
             times[name].append(run())
     med = {name: statistics.median(t) for name, t in times.items()}
-    serial = med["v1, split at kinks, one car at a time"]
+    base = med["v1, split at kinks, blocks (the env's path)"]
     cost = [f"| kernel, one control step of {N} v1 cars (medians of {args.repeats}, interleaved) | time | "
-            "× split, one car at a time |", "|---|---|---|"]
-    cost += [f"| {name} | {1e3 * t:.3f} ms | {t / serial:.2f} |" for name, t in med.items()]
+            "× split, blocks |", "|---|---|---|"]
+    cost += [f"| {name} | {1e3 * t:.3f} ms | {t / base:.2f} |" for name, t in med.items()]
     print("\n".join(cost))
     if args.out:
         from mr_suspension_env.outputs import stamp

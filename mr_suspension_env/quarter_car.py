@@ -39,10 +39,10 @@ class QuarterCar:
     scheme, so its trajectories stay bit-for-bit what they were; v1 splits.
     ``refine_transits`` (with ``split_reversals``): besides, a substep that crosses no kink but in which z
     moves by more than its saturation value (the Bouc-Wen transit after a reversal, well under 1 ms)
-    is redone in two halves (``kernel.one_car.in_halves``): every sample of that test within 0.5 % of
-    its peak (v1 1.3 % without). Opt-in for now: off in v0 and v1, whose published numbers it would
-    move; cars that refine take the one-car path at any batch size and ``simulate`` integrates them at
-    the output interval (no dense output), and the oracle refuses them.
+    is redone in two halves (``kernel.one_car.in_refined``; in SIMD batches ``kernel.blocks._refined_pieces``):
+    every sample of that test within 0.5 % of its peak (v1 1.3 % without). Opt-in for now: off in v0 and
+    v1, whose published numbers it would move; ``simulate`` integrates a car that refines at the output
+    interval (no dense output), and the oracle refuses it.
     """
 
     vehicle: VehicleParams = field(default_factory=VehicleParams)

@@ -175,14 +175,22 @@ def test_refined_split_where_it_applies_and_where_it_is_refused(rough_bang_bang)
     np.testing.assert_array_equal(simulate(road, QuarterCar(limits=V1_LIMITS, split_reversals=True,
                                                             refine_transits=False), volts, 3.0, 0.01).damper_force,
                                   b.damper_force)
-    # a batch of any size gives each car's own trajectory (the blocks have no refined split: one car at a time)
+    # the blocks (SIMD, a batch of PARALLEL_MIN_CARS or more) redo the same pieces as one car does, to rounding
     n, k, m = kernel.PARALLEL_MIN_CARS + 6, 40, 2
     roads = np.stack([road_samples(ISO8608Road("E", 30.0, 1.0, seed=i), 0, 0.01, m, k) for i in range(n)])
     cmd = np.random.default_rng(1).choice([0.0, 2.0], (n, k))
-    out, bad = kernel.rollout(np.tile(refined.initial_state(0.0), (n, 1)), cmd, roads, 0.005, m, refined.packed)
-    assert (bad == -1).all()
-    o1, _ = kernel.rollout(refined.initial_state(0.0)[None, :], cmd[-1:], roads[-1:], 0.005, m, refined.packed)
-    np.testing.assert_array_equal(o1[0], out[-1])
+    for car in (refined, SAMPLE_CARS["v0 refined"]):
+        out, bad = kernel.rollout(np.tile(car.initial_state(0.0), (n, 1)), cmd, roads, 0.005, m, car.packed)
+        assert (bad == -1).all()
+        for i in (0, n // 2, n - 1):
+            o1, _ = kernel.rollout(car.initial_state(0.0)[None, :], cmd[i : i + 1], roads[i : i + 1], 0.005, m,
+                                   car.packed)
+            scale = np.abs(o1[0]).max(axis=0) + 1e-300
+            assert (np.abs(o1[0] - out[i]) <= 1e-11 * scale).all()
+    split, _ = kernel.rollout(np.tile(V1_CAR.initial_state(0.0), (n, 1)), cmd, roads, 0.005, m, V1_CAR.packed)
+    out, _ = kernel.rollout(np.tile(refined.initial_state(0.0), (n, 1)), cmd, roads, 0.005, m, refined.packed)
+    moved = np.abs(out - split).max(axis=(1, 2)) > 1e-9 * np.abs(split).max()
+    assert moved.all()  # the blocks do refine: on this road every run has transits redone
     # output finer than the substep: integrated at the output interval (no dense output for it yet)
     fine = simulate(road, refined, 2.0, 0.5, 0.001)
     np.testing.assert_array_equal(fine.damper_force, simulate(road, refined, 2.0, 0.5, 0.001,

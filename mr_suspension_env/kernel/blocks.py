@@ -28,6 +28,7 @@ from .layout import (
     P_WNEG,
     P_WPOS,
     P_ZSPLIT,
+    ZSPLIT_REFINED,
     is_scratch,
 )
 from .one_car import split_point
@@ -235,6 +236,117 @@ def _split_pieces(W, nb, i0, road, offsets, b, h, mr, p, lanes):
             W[k, lanes[j]] = G[k, j]
 
 
+# The refined split (one_car.in_refined) as a worklist per car: each car redone holds a stack of the
+# pieces still to take, each piece a (from, to) fraction of the substep and what to check once it is
+# taken. All cars' next pieces are taken together by one SIMD substep (_substep_lanes), then each car
+# accepts its piece or replaces it by two: the order of pieces, and their arithmetic, are in_refined's.
+_TOP_CHECK, _TOP, _HALF, _PLAIN = 0.0, 1.0, 2.0, 3.0  # kinks and swings checked / swings / kinks / nothing
+# Rows of the worklist Q (one column per car redone): the start of its next piece (x_B … r) and the
+# accepted piece's f_d; the substep's road quadratic x0 + b·τ + a·τ² and command; the car's column in W;
+# the stack's depth and its entries (from, to, check), at most four deep.
+_QS, _QFD, _QX0, _QB, _QA, _QV, _QCOL, _QSP, _QSTACK = 0, 11, 12, 13, 14, 15, 16, 17, 18
+_QROWS = _QSTACK + 12
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _push(Q, j, lo, hi, check):
+    k = int(Q[_QSP, j])
+    Q[_QSTACK + 3 * k, j], Q[_QSTACK + 3 * k + 1, j], Q[_QSTACK + 3 * k + 2, j] = lo, hi, check
+    Q[_QSP, j] = k + 1
+
+
+@njit(cache=True, error_model="numpy")
+def _refined_pieces(W, nb, i0, road, offsets, b, h, mr, p, lanes):
+    """:func:`_split_pieces` for a refined split: the block's cars whose substep just taken crossed a kink
+    or in which z swung (``one_car._swings``), redone from its start as ``one_car.in_refined`` does,
+    every round of pieces for all of them at once by :func:`_substep_lanes` (SIMD)."""
+    q = hoisted(p)
+    inv_h = 1.0 / h
+    sigma = p[P_SIGMA]
+    kpos, wpos = p[P_KPOS], p[P_WPOS]
+    Q = np.empty((_QROWS, SOA_CARS))
+    n = 0
+    for c in range(nb):
+        i = i0 + c
+        xr0 = road[i, offsets[i] + b]
+        start = (W[_X0, c], W[_X0 + 1, c], W[_X0 + 2, c], W[_X0 + 3, c], W[_X0 + 4, c], W[_X0 + 5, c],
+                 W[_X0 + 6, c], W[_X0 + 7, c], W[_X0 + 8, c], W[_X0 + 9, c], W[_X0 + 10, c])
+        vr0, _, vr1 = road_rates(xr0, W[_XRM, c], W[_XR1, c], inv_h)
+        t = split_point(start, xr0, vr0, W[_XB, c], W[_XW, c], W[_VW, c], W[_R, c], W[_XR1, c], vr1, q)
+        if t >= 1.0 and abs(W[_Z, c] - start[5]) <= kpos:
+            continue
+        for k in range(11):
+            Q[_QS + k, n] = start[k]
+        Q[_QX0, n] = xr0
+        Q[_QB, n], Q[_QA, n] = road_quadratic(xr0, W[_XRM, c], W[_XR1, c])
+        Q[_QV, n], Q[_QCOL, n], Q[_QSP, n] = W[_V, c], c, 0.0
+        if t < 1.0:  # two pieces split at the kink, each checked for a swing
+            _push(Q, n, t, 1.0, _TOP)
+            _push(Q, n, 0.0, t, _TOP)
+        else:  # two halves, each checked for a kink and a swing
+            _push(Q, n, 0.5, 1.0, _TOP_CHECK)
+            _push(Q, n, 0.0, 0.5, _TOP_CHECK)
+        n += 1
+    if n == 0:
+        return
+    G = np.empty((_ROWS, SOA_CARS))  # the round's pieces, one column per car with a piece to take
+    scratch = np.empty(SOA_CARS, dtype=np.int64)  # fix_z's
+    act = np.empty(SOA_CARS, dtype=np.int64)
+    while True:
+        na = 0
+        for j in range(n):
+            k = int(Q[_QSP, j]) - 1
+            if k < 0:
+                continue
+            lo, hi = Q[_QSTACK + 3 * k, j], Q[_QSTACK + 3 * k + 1, j]
+            x0, bq, aq = Q[_QX0, j], Q[_QB, j], Q[_QA, j]
+            for r in range(11):
+                G[r, na] = Q[_QS + r, j]
+            G[_ZS, na] = G[_Z, na]  # a passive car's z never changes
+            G[_V, na] = Q[_QV, j]
+            hp = (hi - lo) * h
+            f = 0.5 * (lo + hi)
+            G[_HH, na], G[_EH, na] = hp, math.exp(-sigma * 0.5 * hp)
+            G[_XRM, na], G[_VRM, na] = x0 + f * (bq + f * aq), (bq + 2.0 * f * aq) * inv_h
+            G[_XR1, na], G[_VR1, na] = x0 + hi * (bq + hi * aq), (bq + 2.0 * hi * aq) * inv_h
+            act[na] = j
+            na += 1
+        if na == 0:
+            break
+        _substep_lanes(G, na, h, 0.0, True, kpos, wpos, q, mr, p, scratch)
+        for g in range(na):  # each car: accept its piece, or replace it by two (in_refined's order)
+            j = act[g]
+            k = int(Q[_QSP, j]) - 1
+            lo, hi, check = Q[_QSTACK + 3 * k, j], Q[_QSTACK + 3 * k + 1, j], Q[_QSTACK + 3 * k + 2, j]
+            Q[_QSP, j] = k
+            if check == _TOP_CHECK or check == _HALF:
+                x0, bq, aq = Q[_QX0, j], Q[_QB, j], Q[_QA, j]
+                start = (Q[_QS, j], Q[_QS + 1, j], Q[_QS + 2, j], Q[_QS + 3, j], Q[_QS + 4, j], Q[_QS + 5, j],
+                         Q[_QS + 6, j], Q[_QS + 7, j], Q[_QS + 8, j], Q[_QS + 9, j], Q[_QS + 10, j])
+                xa = x0 + lo * (bq + lo * aq)
+                va = (bq + 2.0 * lo * aq) * inv_h if q[17] else 0.0
+                vb = G[_VR1, g] if q[17] else 0.0
+                t = split_point(start, xa, va, G[_XB, g], G[_XW, g], G[_VW, g], G[_R, g], G[_XR1, g], vb, q)
+                if t < 1.0:
+                    cut = lo + t * (hi - lo)
+                    _push(Q, j, cut, hi, _PLAIN)
+                    _push(Q, j, lo, cut, _PLAIN)
+                    continue
+            if (check == _TOP_CHECK or check == _TOP) and abs(G[_Z, g] - Q[_QS + 5, j]) > kpos:
+                mid = 0.5 * (lo + hi)
+                _push(Q, j, mid, hi, _HALF)
+                _push(Q, j, lo, mid, _HALF)
+                continue
+            for r in range(11):
+                Q[_QS + r, j] = G[r, g]
+            Q[_QFD, j] = G[_FD, g]
+    for j in range(n):  # the new state and its rates (rows _XB … _FD) back in the cars' columns
+        c = int(Q[_QCOL, j])
+        for k in range(11):
+            W[k, c] = Q[_QS + k, j]
+        W[_FD, c] = Q[_QFD, j]
+
+
 @njit(cache=True, error_model="numpy")
 def rollout_soa(i0, i1, states, volts, road, offsets, h, m, p, out, bad):
     """Advance cars i0..i1−1 over all intervals, ``SOA_CARS`` at a time; bad[i] = first non-finite
@@ -252,6 +364,7 @@ def _rollout_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, W, l
     nb = i1 - i0
     mr = p[P_KIND] == KIND_MR
     split = p[P_ZSPLIT] != 0.0
+    refine = p[P_ZSPLIT] == ZSPLIT_REFINED
     e_half = math.exp(-p[P_SIGMA] * 0.5 * h)
     q = hoisted(p)
     inv_h = 1.0 / h
@@ -286,7 +399,9 @@ def _rollout_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, W, l
                     for c in range(nb):
                         W[_X0 + k, c] = W[src, c]
             _substep_lanes(W, nb, h, e_half, False, kpos, wpos, q, mr, p, lanes)
-            if split:
+            if refine:
+                _refined_pieces(W, nb, i0, road, offsets, b, h, mr, p, lanes)
+            elif split:
                 _split_pieces(W, nb, i0, road, offsets, b, h, mr, p, lanes)
         for c in range(nb):  # end of the interval: keep the finite cars, flag the others
             i = i0 + c

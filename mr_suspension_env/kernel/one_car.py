@@ -208,6 +208,7 @@ def rollout_serial(states, volts, road, offsets, h, m, p, out, bad):
 
 @njit(cache=True, error_model="numpy", parallel=True)
 def rollout_cars_parallel(states, volts, road, offsets, h, m, p, out, bad):
-    """:func:`rollout_serial` with the cars shared among the threads (for cars the blocks cannot take)."""
+    """:func:`rollout_serial` with the cars shared among the threads: the one-car path at batch sizes, which
+    benchmarks/bench_refine.py sets beside the blocks (the env's path)."""
     for i in prange(states.shape[0]):
         bad[i] = rollout_car(i, states, volts, road, offsets, h, m, p, out)

@@ -8,8 +8,8 @@ import numpy as np
 from numba import njit
 
 from .blocks import rollout_parallel
-from .layout import KIND_MR, N_OUT, P_KIND, P_ZSPLIT, ZSPLIT_REFINED, one_signature
-from .one_car import rollout_cars_parallel, rollout_serial
+from .layout import KIND_MR, N_OUT, P_KIND, one_signature
+from .one_car import rollout_serial
 from .rates import coefficients, hoisted, rates, record, road_rates
 
 # Below this many cars the thread start-up of the parallel loop costs more than it saves.
@@ -57,10 +57,7 @@ def step_unchecked(states, volts, road, offsets, h, m, params, out, bad) -> None
     n = states.shape[0]
     if params.flags.writeable:  # a deep-copied env's: see layout.one_signature
         params = one_signature(params, read_only=True)
-    if n >= PARALLEL_MIN_CARS and params[P_ZSPLIT] == ZSPLIT_REFINED:
-        # the blocks have no refined split (one_car.in_refined) yet: such cars go one at a time, on all threads
-        rollout_cars_parallel(states, volts, road, offsets, float(h), int(m), params, out, bad)
-    elif n >= PARALLEL_MIN_CARS:
+    if n >= PARALLEL_MIN_CARS:
         n_blocks = max(numba.get_num_threads(), -(-n // BLOCK_CARS))
         rollout_parallel(states, volts, road, offsets, float(h), int(m), params, out, bad, n_blocks)
     else:
