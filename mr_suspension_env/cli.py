@@ -284,9 +284,11 @@ def cmd_fit(args: argparse.Namespace) -> int:
     records = _records(args.data, args.x_unit, args.force_unit)
     currents = {r.current for r in records}
     if args.current_dependent:
-        if args.model != "modified_bouc_wen":
-            raise CLIError("--current-dependent fits the modified_bouc_wen model (eqs. 14–16)")
-        cf = identify.fit_current_dependent(records, seed=args.seed, free_n=args.free_n, global_stage=args.global_stage)
+        if args.model not in ("modified_bouc_wen", "modified_bouc_wen_friction"):
+            raise CLIError("--current-dependent fits the modified_bouc_wen model (eqs. 14–16), with or without its "
+                           "friction branch (modified_bouc_wen_friction)")
+        cf = identify.fit_current_dependent(records, seed=args.seed, free_n=args.free_n, global_stage=args.global_stage,
+                                            friction=args.model == "modified_bouc_wen_friction")
         for name, e in cf.nrmse.items():
             print(f"{args.model} (current-dependent) on {name}: NRMSE {e:.4f}")
         print(json.dumps(cf.params, indent=1))

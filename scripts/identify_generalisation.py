@@ -1,10 +1,11 @@
 """Leave-one-motion-out prediction of the shipped sine tests: does a fit predict a motion it never saw?
 
 For each coil current, the modified Bouc-Wen model is fitted to three of the four motions and predicts
-the fourth (NRMSE on the held-out record), with n = 2 and with n free; beside it, each record's own fit
+the fourth (NRMSE on the held-out record), with n = 2 and with n free, and so does the same model with a
+low-velocity friction branch (``modified_bouc_wen_friction``, n = 2); beside each, each record's own fit
 (the model fitted to that record alone: no prediction of it can do better, so it bounds the target from
-below). Then one current-dependent model (α, c0, c1 affine in the current) fitted to three motions at
-all five currents predicts the fourth motion at every current.
+below). Then one current-dependent model (α, c0, c1 affine in the current; with the friction branch also
+its f_s) fitted to three motions at all five currents predicts the fourth motion at every current.
 
     .venv/bin/python scripts/identify_generalisation.py --out docs/fit/generalisation.md
 """
@@ -23,6 +24,7 @@ import numpy as np
 from mr_suspension_env.identify import fit, fit_current_dependent, load_sine_test, nrmse, shipped_records
 
 MODEL = "modified_bouc_wen"
+FRICTION = "modified_bouc_wen_friction"
 
 
 def motion(name: str) -> str:
@@ -37,17 +39,19 @@ def _records() -> tuple:
 
 
 def _task(spec: tuple) -> tuple:
-    """One fit: ("own", current, record name, free_n) → its in-sample NRMSE; ("fold", current, held-out
-    motion, free_n) or ("dependent", None, held-out motion, free_n) → (fitted-on mean, predicted)."""
-    kind, current, which, free_n, seed = spec
+    """One fit: ("own", model, current, record name, free_n) → its in-sample NRMSE; ("fold", model,
+    current, held-out motion, free_n) or ("dependent", MODEL or FRICTION, None, held-out motion, free_n) → (fitted-on
+    mean, predicted)."""
+    kind, model, current, which, free_n, seed = spec
     records = _records()
     if kind == "own":
-        return spec, fit(MODEL, [r for r in records if r.name == which], seed=seed, free_n=free_n).nrmse[0]
+        return spec, fit(model, [r for r in records if r.name == which], seed=seed, free_n=free_n).nrmse[0]
     if kind == "fold":
         at = [r for r in records if r.current == current]
-        result = fit(MODEL, [r for r in at if motion(r.name) != which], seed=seed, free_n=free_n)
+        result = fit(model, [r for r in at if motion(r.name) != which], seed=seed, free_n=free_n)
         return spec, (float(np.mean(result.nrmse)), nrmse(result.model, [r for r in at if motion(r.name) == which])[0])
-    cf = fit_current_dependent([r for r in records if motion(r.name) != which], seed=seed, free_n=free_n)
+    cf = fit_current_dependent([r for r in records if motion(r.name) != which], seed=seed, free_n=free_n,
+                               friction=model == FRICTION)
     held = [nrmse(cf.model_at(r.current), [r])[0] for r in records if motion(r.name) == which]
     return spec, (float(np.mean(list(cf.nrmse.values()))), float(np.mean(held)))
 
@@ -64,12 +68,14 @@ def main() -> None:
     records = _records()
     motions = sorted({motion(r.name) for r in records})
     currents = sorted({r.current for r in records})
-    rows = [(False, c) for c in currents] + [(True, c) for c in currents if c in args.free_n_currents]
+    rows = ([(MODEL, False, c) for c in currents] + [(MODEL, True, c) for c in currents if c in args.free_n_currents]
+            + [(FRICTION, False, c) for c in currents])
     specs = []
-    for free_n, c in rows:
-        specs += [("own", c, r.name, free_n, args.seed) for r in records if r.current == c]
-        specs += [("fold", c, m, free_n, args.seed) for m in motions]
-    specs += [("dependent", None, m, free_n, args.seed) for free_n in (False, True) for m in motions]
+    for model, free_n, c in rows:
+        specs += [("own", model, c, r.name, free_n, args.seed) for r in records if r.current == c]
+        specs += [("fold", model, c, m, free_n, args.seed) for m in motions]
+    dependent = [(MODEL, False), (MODEL, True), (FRICTION, False)]
+    specs += [("dependent", model, None, m, free_n, args.seed) for model, free_n in dependent for m in motions]
     with ProcessPoolExecutor(args.workers) as pool:
         done = dict(pool.map(_task, specs))
     print(f"{len(specs)} fits in {time.perf_counter() - started:.0f} s")
@@ -82,13 +88,14 @@ def main() -> None:
         lines.append(f"| {label} | {current} | {own} | {np.mean([f for f, _ in folds]):.3f} | {cells} | "
                      f"**{np.mean([p for _, p in folds]):.3f}** |")
 
-    for free_n, c in rows:
-        own = np.mean([done[("own", c, r.name, free_n, args.seed)] for r in records if r.current == c])
-        row(f"{MODEL}, {'n free' if free_n else 'n = 2'}", f"{c:g}", f"{own:.3f}",
-            [done[("fold", c, m, free_n, args.seed)] for m in motions])
-    for free_n in (False, True):
-        row(f"current-dependent (affine), {'n free' if free_n else 'n = 2'}", "all", "–",
-            [done[("dependent", None, m, free_n, args.seed)] for m in motions])
+    for model, free_n, c in rows:
+        own = np.mean([done[("own", model, c, r.name, free_n, args.seed)] for r in records if r.current == c])
+        row(f"{model}, {'n free' if free_n else 'n = 2'}", f"{c:g}", f"{own:.3f}",
+            [done[("fold", model, c, m, free_n, args.seed)] for m in motions])
+    for model, free_n in dependent:
+        row(f"current-dependent (affine){' + friction' if model == FRICTION else ''}, "
+            f"{'n free' if free_n else 'n = 2'}", "all", "–",
+            [done[("dependent", model, None, m, free_n, args.seed)] for m in motions])
     command = "scripts/identify_generalisation.py" + (f" --out {args.out}" if args.out else "")
     text = (f"_Made by `.venv/bin/python {command}` on {datetime.date.today().isoformat()} "
             f"({time.perf_counter() - started:.0f} s with {args.workers} workers)._\n\n"

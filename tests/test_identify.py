@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from mr_suspension_env.dampers import make_damper
-from mr_suspension_env.identify import DATA_DIR, fit, load_csv, load_sine_test, model_force, shipped_records
+from mr_suspension_env.identify import DATA_DIR, fit, load_csv, load_sine_test, model_force, nrmse, shipped_records
 
 
 @pytest.fixture(scope="module")
@@ -151,3 +151,13 @@ def test_the_global_stage_and_its_flags(record_1A, tmp_path, capsys):
     assert json.loads(out.read_text())["model"] == "bingham"
     assert cli.main(["fit", "--model", "bingham", "--data", str(DATA_DIR / "10mm1Hz1A.txt"), "--free-n"]) != 0
     assert "bingham has no Bouc-Wen exponent n" in capsys.readouterr().err
+
+
+def test_a_low_velocity_friction_branch_predicts_a_left_out_motion_better():
+    # README "Does a fit predict a motion it did not see?": at 1 A, fitted to the other three motions, the
+    # plain model predicts the 10 mm / 1 Hz test at NRMSE 0.085, the one with f_s·tanh(ẋ/v_s) at 0.052
+    at = [load_sine_test(DATA_DIR / f"{m}1A.txt") for m in ("10mm1Hz", "25mm0x1Hz", "25mm0x5Hz", "5mm3Hz")]
+    plain = fit("modified_bouc_wen", at[1:], seed=0)
+    friction = fit("modified_bouc_wen_friction", at[1:], seed=0)
+    assert friction.params["f_s"] > 100.0 and 1e-3 < friction.params["v_s"] < 0.05  # a friction of mm/s scale
+    assert nrmse(friction.model, at[:1])[0] < 0.75 * nrmse(plain.model, at[:1])[0]

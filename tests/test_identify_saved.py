@@ -43,6 +43,14 @@ def test_a_fit_predicts_another_motion_of_the_same_damper(one_fit):
     assert p.force.shape == other.force.shape and 0.0 < p.nrmse < 0.5  # a real prediction, not a copy
 
 
+def test_a_friction_fit_saves_its_branch_and_reloads_exactly(one_fit):
+    rec, _ = one_fit
+    result = fit("modified_bouc_wen_friction", [rec], seed=0, starts=1, max_nfev=30)
+    j = json.loads(json.dumps(fit_to_json(result)))
+    assert {"f_s", "v_s"} <= set(j["fitted"]) and j["params"]["f_s"] > 0.0
+    assert predict(j, rec).nrmse == result.nrmse[0]
+
+
 def test_a_model_with_another_n_is_simulated_with_its_own_n():
     rec = load_sine_test(DATA_DIR / "10mm1Hz1A.txt")
     base = dict(c0=1.4e4, k0=1e4, alpha=4.5e5, gamma=3.3e5, beta=3.3e5, f0=0.0, k1=1e4, c1=2.8e5, A=1.0)
@@ -81,6 +89,27 @@ def test_a_current_dependent_fit_predicts_at_the_records_current():
         assert predict(j, r).nrmse == pytest.approx(cf.nrmse[r.name], rel=1e-12)
     with pytest.raises(ValueError, match="coil current"):
         load_fit(j).model(None)
+
+
+def test_a_current_dependent_friction_fit_reloads_predicts_and_stays_off_the_car(tmp_path, capsys):
+    from mr_suspension_env.identify import mr_damper_params
+
+    data = [str(DATA_DIR / f"10mm1Hz{c}A.txt") for c in ("0", "1")]
+    recs = [load_sine_test(d) for d in data]
+    cf = fit_current_dependent(recs, seed=0, starts=1, max_nfev=20, friction=True)
+    assert cf.model_name == "modified_bouc_wen_friction" and cf.params["fs_b"] > 0.0
+    assert cf.model_at(1.0).f_s == pytest.approx(cf.params["fs_a"] + cf.params["fs_b"])
+    j = json.loads(json.dumps(fit_to_json(cf)))
+    assert j["model"] == "modified_bouc_wen_friction" and {"fs_a", "fs_b", "v_s"} <= set(j["fitted"])
+    for r in recs:
+        assert predict(j, r).nrmse == pytest.approx(cf.nrmse[r.name], rel=1e-12)
+    with pytest.raises(ValueError, match="missing \\['v_s'\\]"):
+        load_fit({**j, "params": {k: v for k, v in j["params"].items() if k != "v_s"}})
+    with pytest.raises(ValueError, match="no friction branch"):
+        mr_damper_params(j)
+    # the CLI fits it by name; other models are refused a current-dependent fit
+    assert cli.main(["fit", "--model", "bingham", "--current-dependent", "--data", *data]) == 2
+    assert "friction branch (modified_bouc_wen_friction)" in capsys.readouterr().err
 
 
 def test_predict_command_prints_nrmse_and_writes_the_prediction(one_fit, tmp_path, capsys):

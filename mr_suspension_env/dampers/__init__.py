@@ -9,6 +9,7 @@ from .bouc_wen import (
     BoucWenMass,
     BoucWenVariableDamping,
     ModifiedBoucWen,
+    ModifiedBoucWenFriction,
     ModifiedBoucWenMass,
     ModifiedBoucWenVoltage,
 )
@@ -27,6 +28,7 @@ MODELS: dict[str, type[DamperModel]] = {
         ModifiedBoucWenMass,
         ModifiedBoucWenVoltage,
         BoucWenVariableDamping,
+        ModifiedBoucWenFriction,
     )
 }
 
@@ -52,6 +54,7 @@ __all__ = [
     "HystereticBingham",
     "HystereticBinghamMass",
     "ModifiedBoucWen",
+    "ModifiedBoucWenFriction",
     "ModifiedBoucWenMass",
     "ModifiedBoucWenVoltage",
     "make_damper",

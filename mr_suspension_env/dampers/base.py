@@ -27,6 +27,7 @@ class DamperModel:
     name: ClassVar[str] = "damper"
     state_names: ClassVar[tuple[str, ...]] = ()
     voltage_dependent: ClassVar[bool] = False
+    in_paper: ClassVar[bool] = True  # a model of the paper's section 2 (the comparison of its loops shows those)
 
     @property
     def mass(self) -> float:

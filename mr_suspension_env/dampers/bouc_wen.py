@@ -110,6 +110,30 @@ class ModifiedBoucWen(DamperModel):
 
 
 @dataclass(frozen=True)
+class ModifiedBoucWenFriction(ModifiedBoucWen):
+    """Modified Bouc-Wen plus a smoothed Coulomb friction, F += f_s·tanh(ẋ/v_s): not in the paper.
+
+    Measured dampers (the shipped sine tests) build force at stroke velocities below ~15 mm/s faster
+    than the c1 roll-off does, which the fast tests set: a force that saturates over a few mm/s, as seal
+    friction does (the hyperbolic-tangent term of Kwok et al.'s MR damper model, 2006). With f_s = 0
+    (the default, the section 2.6 set) it is :class:`ModifiedBoucWen`. README "Does a fit predict a
+    motion it did not see?" shows what the term buys on left-out motions.
+    """
+
+    name = "modified_bouc_wen_friction"
+    in_paper = False
+    f_s: float = 0.0  # N, friction force at high stroke velocity
+    v_s: float = 0.01  # m/s, stroke velocity over which the friction builds (tanh's scale)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        check_fields(self, positive=("v_s",), non_negative=("f_s",))
+
+    def force(self, x, v, a, state, voltage=0.0):
+        return super().force(x, v, a, state, voltage) + self.f_s * np.tanh(np.asarray(v) / self.v_s)
+
+
+@dataclass(frozen=True)
 class ModifiedBoucWenMass(ModifiedBoucWen):
     """Modified Bouc-Wen plus a mass element (m = 14929 kg, Fig. 14): the clockwise loops too."""
 

@@ -12,9 +12,11 @@ VOLTAGES = (0.0, 1.0, 2.0)  # for the voltage-dependent (Table 1) model
 
 
 def comparison_loops(amplitude: float = 0.02, frequency: float = 1.0) -> dict[str, Loop]:
-    """Every model at the paper's parameters; the Table 1 model at 0, 1 and 2 V."""
+    """Every model of the paper at its parameters; the Table 1 model at 0, 1 and 2 V."""
     loops = {}
     for name, cls in MODELS.items():
+        if not cls.in_paper:
+            continue
         if cls.voltage_dependent:
             for v in VOLTAGES:
                 loops[f"{name} {v:g} V"] = sine_loop(make_damper(name), amplitude, frequency, v)

@@ -17,7 +17,7 @@ from .records import Record
 
 STATELESS = ("bingham", "herschel_bulkley", "hysteretic_bingham", "hysteretic_bingham_mass")
 BOUC_WEN_Z = ("bouc_wen", "bouc_wen_mass", "bouc_wen_variable_damping")
-MODIFIED = ("modified_bouc_wen", "modified_bouc_wen_mass")
+MODIFIED = ("modified_bouc_wen", "modified_bouc_wen_mass", "modified_bouc_wen_friction")
 FITTABLE = STATELESS + BOUC_WEN_Z + MODIFIED
 FIXED = {"A": 1.0, "n": 2.0}
 SIGNED = {"f0"}

@@ -68,10 +68,12 @@ def _initial_guess(name: str, records: list[Record]) -> dict[str, float]:
             "c1": 20.0 * c,
         },
     }
-    base = name.replace("_mass", "") if name != "bouc_wen_variable_damping" else name
+    base = name.replace("_mass", "").replace("_friction", "") if name != "bouc_wen_variable_damping" else name
     g = dict(guess[base])
     if name.endswith("_mass"):
         g["m"] = 1.0
+    if name.endswith("_friction"):  # a fifth of the yield force, building over a tenth of the peak velocity
+        g["f_s"], g["v_s"] = 0.2 * fy, 0.1 * float(np.max(np.abs(v)))
     return g
 
 
@@ -177,6 +179,8 @@ def fit(name: str, records: list[Record], seed: int = 0, starts: int = 3, max_nf
 
 
 CURRENT_PARAMS = ("c0a", "c0b", "c1a", "c1b", "alpha_a", "alpha_b", "k0", "k1", "beta", "gamma", "f0")
+FRICTION_PARAMS = ("fs_a", "fs_b", "v_s")  # the friction branch's f_s affine in the current, v_s shared
+FRICTION = "modified_bouc_wen_friction"
 
 
 @dataclass(frozen=True)
@@ -185,34 +189,43 @@ class CurrentFit:
     nrmse: dict[str, float]  # record name → NRMSE
     currents: dict[str, float] = field(default_factory=dict)  # record name → coil current, A
 
+    @property
+    def model_name(self) -> str:
+        return FRICTION if "fs_a" in self.params else "modified_bouc_wen"
+
     def model_at(self, current: float):
-        """The modified Bouc-Wen model at a coil current (A); n is 2 unless the fit freed it."""
+        """The modified Bouc-Wen model (with its friction branch, if fitted) at a coil current (A); n is 2
+        unless the fit freed it."""
         p = self.params
-        return make_damper("modified_bouc_wen", c0=p["c0a"] + p["c0b"] * current, c1=p["c1a"] + p["c1b"] * current,
+        friction = {"f_s": p["fs_a"] + p["fs_b"] * current, "v_s": p["v_s"]} if "fs_a" in p else {}
+        return make_damper(self.model_name, c0=p["c0a"] + p["c0b"] * current, c1=p["c1a"] + p["c1b"] * current,
                            alpha=p["alpha_a"] + p["alpha_b"] * current, k0=p["k0"], k1=p["k1"], beta=p["beta"],
-                           gamma=p["gamma"], f0=p["f0"], A=FIXED["A"], n=p.get("n", FIXED["n"]))
+                           gamma=p["gamma"], f0=p["f0"], A=FIXED["A"], n=p.get("n", FIXED["n"]), **friction)
 
 
 def fit_current_dependent(records: list[Record], seed: int = 0, starts: int = 2, max_nfev: int = 300,
-                          free_n: bool = False, global_stage: bool = False) -> CurrentFit:
+                          free_n: bool = False, global_stage: bool = False, friction: bool = False) -> CurrentFit:
     """One modified Bouc-Wen model for records at several coil currents: α, c0, c1 affine in the current
     (eqs. 14–16, the current standing in for the voltage), the other parameters shared (n too, when
-    ``free_n``); records weighted by ``record_weights``."""
+    ``free_n``); records weighted by ``record_weights``. ``friction``: with the low-velocity friction
+    branch of ``modified_bouc_wen_friction``, f_s affine in the current, v_s shared."""
     if any(r.current is None for r in records):
         raise ValueError("every record needs its coil current (shipped file names carry it)")
     if len({r.current for r in records}) < 2:
         raise ValueError("a current-dependent fit needs records at two or more currents")
     lo, hi = min(records, key=lambda r: r.current), max(records, key=lambda r: r.current)
-    g_lo = _initial_guess("modified_bouc_wen", [lo])
-    g_hi = _initial_guess("modified_bouc_wen", [hi])
+    g_lo = _initial_guess(FRICTION, [lo])
+    g_hi = _initial_guess(FRICTION, [hi])
     span = hi.current - lo.current
-    g = {"k0": g_hi["k0"], "k1": g_hi["k1"], "beta": g_hi["beta"], "gamma": g_hi["gamma"], "f0": g_hi["f0"]}
-    for name, key in (("c0", "c0"), ("c1", "c1"), ("alpha", "alpha")):
+    g = {"k0": g_hi["k0"], "k1": g_hi["k1"], "beta": g_hi["beta"], "gamma": g_hi["gamma"], "f0": g_hi["f0"],
+         "v_s": g_hi["v_s"]}
+    for name, key in (("c0a", "c0"), ("c1a", "c1"), ("alpha_a", "alpha"), ("fs_a", "f_s")):
         slope = max((g_hi[key] - g_lo[key]) / span, 1e-3 * g_hi[key])
-        g[f"{name}a" if name != "alpha" else "alpha_a"] = max(g_lo[key] - slope * lo.current, 1e-3 * g_hi[key])
-        g[f"{name}b" if name != "alpha" else "alpha_b"] = slope
+        g[name] = max(g_lo[key] - slope * lo.current, 1e-3 * g_hi[key])
+        g[name[:-1] + "b"] = slope
     f_scale = float(np.sqrt(np.mean(np.concatenate([r.force for r in records]) ** 2)))
-    space = _Parameters({**{k: g[k] for k in CURRENT_PARAMS}, **({"n": FIXED["n"]} if free_n else {})}, f_scale)
+    keys = CURRENT_PARAMS + (FRICTION_PARAMS if friction else ())
+    space = _Parameters({**{k: g[k] for k in keys}, **({"n": FIXED["n"]} if free_n else {})}, f_scale)
     weights = record_weights(records)
 
     def residual(theta):

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..dampers import make_damper
 from .along_record import FITTABLE, FIXED, model_force
-from .fitting import CURRENT_PARAMS, CurrentFit, FitResult
+from .fitting import CURRENT_PARAMS, FRICTION, FRICTION_PARAMS, CurrentFit, FitResult
 from .records import Record
 
 FORMAT = 1  # version of the JSON layout below
@@ -30,7 +30,7 @@ def fit_to_json(fit: FitResult | CurrentFit, *, data: Sequence[str | Path] = (),
     exactly; a current-dependent one is rebuilt at a current by :func:`load_fit`."""
     common = {"format": FORMAT, "package_version": _version(), "data": [str(p) for p in data], "seed": seed}
     if isinstance(fit, CurrentFit):
-        return {**common, "model": "modified_bouc_wen", "current_dependent": True, "params": dict(fit.params),
+        return {**common, "model": fit.model_name, "current_dependent": True, "params": dict(fit.params),
                 "fixed": {k: v for k, v in FIXED.items() if k not in fit.params}, "fitted": list(fit.params),
                 "nrmse": dict(fit.nrmse),
                 "records": list(fit.nrmse), "currents": sorted(set(fit.currents.values()))}
@@ -56,8 +56,8 @@ class SavedFit:
         if current is None:
             raise ValueError(f"{self.source}: a current-dependent fit needs the coil current (--current, or a "
                              "record whose file name carries it)")
-        return CurrentFit({k: self.params[k] for k in (*CURRENT_PARAMS, "n") if k in self.params}, {}).model_at(
-            float(current))
+        keys = (*CURRENT_PARAMS, "n", *FRICTION_PARAMS)
+        return CurrentFit({k: self.params[k] for k in keys if k in self.params}, {}).model_at(float(current))
 
 
 def load_fit(fit: str | Path | Mapping[str, Any], source: str | None = None) -> SavedFit:
@@ -76,10 +76,11 @@ def load_fit(fit: str | Path | Mapping[str, Any], source: str | None = None) -> 
         raise ValueError(f"{source}: 'params' must map parameter names to numbers")
     saved = SavedFit(str(name), {k: float(v) for k, v in params.items()}, bool(fit.get("current_dependent")), source)
     if saved.current_dependent:
-        missing = [k for k in CURRENT_PARAMS if k not in saved.params]
-        if name != "modified_bouc_wen" or missing:
-            raise ValueError(f"{source}: a current-dependent fit is a modified_bouc_wen with {list(CURRENT_PARAMS)}; "
-                             f"missing {missing}")
+        needs = CURRENT_PARAMS + (FRICTION_PARAMS if name == FRICTION else ())
+        missing = [k for k in needs if k not in saved.params]
+        if name not in ("modified_bouc_wen", FRICTION) or missing:
+            raise ValueError(f"{source}: a current-dependent fit is a modified_bouc_wen with {list(CURRENT_PARAMS)} "
+                             f"(and {list(FRICTION_PARAMS)} for {FRICTION}); missing {missing}")
         saved.model(0.0)
     else:
         model = saved.model()  # unknown or missing fields fail here, naming them
@@ -110,6 +111,9 @@ def mr_damper_params(fit: str | Path | Mapping[str, Any]) -> dict[str, float]:
         raise ValueError(f"{saved.source}: the car's damper needs a current-dependent fit (`mr-suspension fit "
                          "--model modified_bouc_wen --current-dependent`), this one holds one current")
     p = saved.params
+    if saved.model_name == FRICTION:  # the kernel's damper force is Table 1's form
+        raise ValueError(f"{saved.source}: the car's damper has no friction branch; refit with --model "
+                         "modified_bouc_wen --current-dependent for the car")
     if p.get("n", FIXED["n"]) != FIXED["n"]:  # the car's kernel integrates z by the exact n = 2 map
         raise ValueError(f"{saved.source}: the car's damper takes n = 2 (its exact stroke map); this fit has "
                          f"n = {p['n']:g} — refit without --free-n for the car")
@@ -147,7 +151,7 @@ def predict(fit: SavedFit | FitResult | CurrentFit | str | Path | Mapping[str, A
     if isinstance(fit, FitResult):
         model = fit.model
     elif isinstance(fit, CurrentFit):
-        model = SavedFit("modified_bouc_wen", dict(fit.params), True, "fit").model(
+        model = SavedFit(fit.model_name, dict(fit.params), True, "fit").model(
             current if current is not None else record.current)
     else:
         saved = fit if isinstance(fit, SavedFit) else load_fit(fit)

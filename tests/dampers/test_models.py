@@ -74,6 +74,13 @@ def test_mass_element_adds_exactly_m_times_acceleration(plain, with_mass, m):
     np.testing.assert_allclose(b.force - a.force, m * a.a, rtol=1e-9, atol=1e-6)
 
 
+def test_the_friction_branch_adds_exactly_its_tanh():
+    plain = sine_loop(make_damper("modified_bouc_wen"), 0.01, 1.0)
+    np.testing.assert_array_equal(sine_loop(make_damper("modified_bouc_wen_friction"), 0.01, 1.0).force, plain.force)
+    rubbing = sine_loop(make_damper("modified_bouc_wen_friction", f_s=500.0, v_s=0.005), 0.01, 1.0)
+    np.testing.assert_allclose(rubbing.force - plain.force, 500.0 * np.tanh(plain.v / 0.005), rtol=1e-9, atol=1e-6)
+
+
 @pytest.mark.parametrize("name", list(MODELS))
 def test_every_model_dissipates_energy_per_steady_cycle(name):
     for amplitude, frequency in ((0.02, 1.0), (0.005, 3.0)):
@@ -121,6 +128,8 @@ def test_no_model_returns_a_non_finite_force(name, amplitude, frequency, voltage
         ("bouc_wen_mass", {"m": -5.0}, "m must be"),
         ("bouc_wen", {"beta": -6000.0}, "beta \\+ gamma"),
         ("bouc_wen", {"colour": 1}, "colour"),
+        ("modified_bouc_wen_friction", {"f_s": -1.0}, "f_s"),
+        ("modified_bouc_wen_friction", {"v_s": 0.0}, "v_s"),
         ("nope", {}, "'nope'"),
     ],
 )
