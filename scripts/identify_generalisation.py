@@ -7,7 +7,7 @@ low-velocity friction branch (``modified_bouc_wen_friction``, n = 2); beside eac
 below). Then one current-dependent model (α, c0, c1 affine in the current; with the friction branch also
 its f_s) fitted to three motions at all five currents predicts the fourth motion at every current.
 
-    .venv/bin/python scripts/identify_generalisation.py --out docs/fit/generalisation.md
+    .venv/bin/python scripts/identify_generalisation.py --out docs/results/identify_generalisation.md
 """
 
 from __future__ import annotations
