@@ -100,15 +100,17 @@ SAMPLE_CARS = {"v0 split": QuarterCar(split_reversals=True), "v1": V1_CAR,
                "v1 refined": QuarterCar(limits=V1_LIMITS, split_reversals=True, refine_transits=True)}
 
 
-@pytest.mark.parametrize("case", list(SAMPLE_TOL))
-def test_every_sample_matches_radau(rough_bang_bang, case):
+@pytest.mark.parametrize("model", ["v0", "v1"])
+def test_every_sample_matches_radau(rough_bang_bang, model):
     road, volts = rough_bang_bang
-    car = SAMPLE_CARS[case]
-    ref = radau_outputs(car, road, volts, 0.01, 0.01, rtol=1e-9, atol=1e-12)
-    ours = simulate(road, car, volts, 3.0, 0.01)
-    for name in ("a_body", "sws", "dtl", "damper_force"):
-        err = np.abs(getattr(ours, name) - ref[name]).max() / np.abs(ref[name]).max()
-        assert err < SAMPLE_TOL[case], f"{name}: {100 * err:.3f} % of its peak"
+    cases = [case for case in SAMPLE_TOL if case.startswith(model)]
+    # one reference for the model: the split and the refined split are schemes, not physics
+    ref = radau_outputs(SAMPLE_CARS[cases[0]], road, volts, 0.01, 0.01, rtol=1e-9, atol=1e-12)
+    for case in cases:
+        ours = simulate(road, SAMPLE_CARS[case], volts, 3.0, 0.01)
+        for name in ("a_body", "sws", "dtl", "damper_force"):
+            err = np.abs(getattr(ours, name) - ref[name]).max() / np.abs(ref[name]).max()
+            assert err < SAMPLE_TOL[case], f"{case}, {name}: {100 * err:.3f} % of its peak"
 
 
 def test_output_between_substeps_matches_radau(rough_bang_bang):
