@@ -256,7 +256,7 @@ def _push(Q, j, lo, hi, check):
 
 
 @njit(cache=True, error_model="numpy")
-def _refined_pieces(W, nb, i0, road, offsets, b, h, mr, p, lanes):
+def _refined_pieces(W, nb, i0, road, offsets, b, h, mr, p):
     """:func:`_split_pieces` for a refined split: the block's cars whose substep just taken crossed a kink
     or in which z swung (``one_car._swings``), redone from its start as ``one_car.in_refined`` does,
     every round of pieces for all of them at once by :func:`_substep_lanes` (SIMD)."""
@@ -400,7 +400,7 @@ def _rollout_chunk(i0, i1, states, volts, road, offsets, h, m, p, out, bad, W, l
                         W[_X0 + k, c] = W[src, c]
             _substep_lanes(W, nb, h, e_half, False, kpos, wpos, q, mr, p, lanes)
             if refine:
-                _refined_pieces(W, nb, i0, road, offsets, b, h, mr, p, lanes)
+                _refined_pieces(W, nb, i0, road, offsets, b, h, mr, p)
             elif split:
                 _split_pieces(W, nb, i0, road, offsets, b, h, mr, p, lanes)
         for c in range(nb):  # end of the interval: keep the finite cars, flag the others
