@@ -16,41 +16,86 @@ horizon. On an ISO 8608 road (height spectrum ∝ n⁻², a random walk over the
 height is the least-squares forecast of every later one, so this is the MPC of a controller without
 preview that still has the ideal observer: a near-causal reference for what sensors-only control can
 reach, not a bound proved (a stochastic optimum could hedge where this plans on one forecast).
+
+``road="scenarios"`` is that hedge: no preview either, but the plan weighs ``scenarios`` sampled road
+futures instead of one forecast. Each starts at the present height and rises by the increments of an
+ISO 8608 road of the episode's class and speed with another seed (a random window of it), so the
+futures have the road's own statistics (the controller knows the class and speed, not the road). The
+plan is a two-stage scenario tree: one first command for all futures (the one applied; it cannot
+depend on which future comes), then a tail of commands per future (``recourse=True``: the plan knows
+it may adapt once the road shows itself), or one plan for all (``recourse=False``: open loop under
+uncertainty). It maximises the mean return over the futures and re-plans every step.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
+from scipy import optimize
+
+from mr_suspension_env.roads import ISO8608Road
 
 from .oracle import OracleError, ReturnModel
 
-ROAD_MODELS = ("preview", "hold")  # the road ahead as it is; the present height held (no preview)
+# the road ahead as it is; the present height held (no preview); sampled futures (no preview)
+ROAD_MODELS = ("preview", "hold", "scenarios")
+
+
+class RoadFutures:
+    """Futures of an ISO 8608 road as a controller without preview may imagine them: ``count`` roads of
+    its class, speed and waviness with other seeds (drawn from ``rng``), read in random windows, each
+    window shifted to start at the present height. A stationary road's increments do not depend on
+    where they start, so these have the road's own statistics without its realisation."""
+
+    def __init__(self, road: Any, count: int, rng: np.random.Generator) -> None:
+        if not isinstance(road, ISO8608Road):
+            raise OracleError(f"mpc road 'scenarios' samples futures from an ISO 8608 road's statistics, not from "
+                              f"{road!r}")
+        seeds = [int(s) for s in rng.integers(0, 2**31, 2 * count) if int(s) != road.seed][:count]
+        self.road, self.rng = road, rng
+        self.roads = [dataclasses.replace(road, seed=s) for s in seeds]
+
+    def sample(self, present: float, n: int, dt: float) -> np.ndarray:
+        """(count, n) heights at dt intervals, each future from ``present``."""
+        out = np.empty((len(self.roads), n))
+        for k, r in enumerate(self.roads):
+            x = r.samples(self.rng.uniform(0.0, max(r.duration - (n - 1) * dt, 0.0)), dt, n)
+            out[k] = present + (x - x[0])
+        return out
 
 
 class PreviewMPC:
     """Receding-horizon preview control over ``horizon`` steps, re-planned every ``replan`` steps with at
-    most ``maxiter`` L-BFGS-B iterations per plan, over the road ahead (``road="preview"``) or the present
-    road height held (``"hold"``: no preview). Call :meth:`begin_episodes` with the vector env
-    (``rollout.run_episodes`` does) before :meth:`predict`."""
+    most ``maxiter`` L-BFGS-B iterations per plan, over the road ahead (``road="preview"``), the present
+    road height held (``"hold"``: no preview) or ``scenarios`` sampled road futures (``"scenarios"``:
+    no preview, re-planned every step, ``recourse`` as in the module's docstring, the futures drawn from
+    ``seed``). Call :meth:`begin_episodes` with the vector env (``rollout.run_episodes`` does) before
+    :meth:`predict`."""
 
     damper = "mr"
     observation_config: Mapping[str, Any] = {}
 
-    def __init__(self, horizon: int = 50, replan: int = 1, maxiter: int = 20, road: str = "preview") -> None:
-        for name, value in (("horizon", horizon), ("replan", replan), ("maxiter", maxiter)):
+    def __init__(self, horizon: int = 50, replan: int = 1, maxiter: int = 20, road: str = "preview",
+                 scenarios: int = 8, recourse: bool = True, seed: int = 0) -> None:
+        for name, value in (("horizon", horizon), ("replan", replan), ("maxiter", maxiter),
+                            ("scenarios", scenarios)):
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
                 raise OracleError(f"mpc {name} must be a positive integer, got {value!r}")
         if replan > horizon:
             raise OracleError(f"mpc replan ({replan}) must not exceed the horizon ({horizon} steps)")
         if road not in ROAD_MODELS:
             raise OracleError(f"mpc road must be one of {', '.join(ROAD_MODELS)}, got {road!r}")
+        if road == "scenarios" and replan != 1:  # only the first command is common to all futures
+            raise OracleError(f"mpc road 'scenarios' re-plans every step (replan 1), got replan {replan}")
         self.horizon, self.replan, self.maxiter, self.road = int(horizon), int(replan), int(maxiter), road
-        self.name = (f"mpc-H{self.horizon}" + (f"-every{self.replan}" if self.replan > 1 else "")
-                     + ("-hold" if road == "hold" else ""))
+        self.scenarios, self.recourse, self.seed = int(scenarios), bool(recourse), int(seed)
+        suffix = {"preview": "", "hold": "-hold",
+                  "scenarios": f"-scenarios{self.scenarios}" + ("" if self.recourse else "-open-loop")}[road]
+        self.name = f"mpc-H{self.horizon}" + (f"-every{self.replan}" if self.replan > 1 else "") + suffix
         self.venv = None
         self.seconds = 0.0  # planning time, over all cars and steps
         self.car_steps = 0
@@ -61,6 +106,48 @@ class PreviewMPC:
         n = venv.num_envs
         self.plans = np.full((n, self.horizon), float(venv.config["initial_voltage"]))
         self.age = np.full(n, self.replan)  # steps since each car's last plan: plan at the first step
+        self.rng = np.random.default_rng(self.seed)
+        self.futures: dict[int, RoadFutures] = {}  # car → the sampler of its road's futures
+
+    def _futures(self, i: int, road: np.ndarray) -> np.ndarray:
+        """Sampled futures of car i's road over the horizon ``road`` (from its present height road[0])."""
+        own = self.venv.batch.roads[i]
+        if i not in self.futures or self.futures[i].road is not own:
+            self.futures[i] = RoadFutures(own, self.scenarios, self.rng)
+        return self.futures[i].sample(float(road[0]), road.size, 0.5 * self.venv.batch.h)
+
+    def _ascend_futures(self, state: np.ndarray, futures: np.ndarray, x0: np.ndarray,
+                        zi: np.ndarray | None) -> np.ndarray:
+        """The plan (h,) maximising the mean return over the futures: its first command common to all,
+        then each future's own tail (``recourse``) or one tail for all; the tails' mean is returned."""
+        s, h = futures.shape[0], x0.size
+        tails = s if self.recourse else 1
+
+        def plans(v):
+            return [np.concatenate((v[:1], v[1 + (k % tails) * (h - 1): 1 + (k % tails + 1) * (h - 1)]))
+                    for k in range(s)]
+
+        def mean_return(v):
+            total, grad = 0.0, np.zeros_like(v)
+            for k, u in enumerate(plans(v)):
+                r, g = self.model.value_and_gradient(state, futures[k], u, zi)
+                total += r
+                grad[0] += g[0]
+                j = 1 + (k % tails) * (h - 1)
+                grad[j: j + h - 1] += g[1:]
+            return total / s, grad / s
+
+        v0 = np.concatenate((x0[:1], np.tile(x0[1:], tails)))
+        scale = max(abs(mean_return(v0)[0]), 1e-12)
+
+        def fun(v):
+            r, g = mean_return(v)
+            return -r / scale, -g / scale
+
+        lo, hi = self.model.v_min, self.model.v_max
+        res = optimize.minimize(fun, v0, jac=True, method="L-BFGS-B", bounds=[(lo, hi)] * v0.size,
+                                options={"maxiter": self.maxiter, "ftol": 1e-10, "gtol": 1e-8})
+        return np.concatenate((res.x[:1], res.x[1:].reshape(tails, h - 1).mean(axis=0)))
 
     def _plan(self, i: int) -> None:
         b = self.venv.batch
@@ -77,9 +164,12 @@ class PreviewMPC:
         lo, hi = self.model.v_min, self.model.v_max
         # the previous plan shifted on by the steps it was used, its last command held
         x0 = np.clip(np.concatenate([self.plans[i, self.age[i]:], np.full(self.age[i], self.plans[i, -1])])[:h], lo, hi)
-        res = self.model.ascend(state, road, x0, zi, {"maxiter": self.maxiter, "ftol": 1e-10, "gtol": 1e-8})
-        self.plans[i, :h] = res.x
-        self.plans[i, h:] = res.x[-1]
+        if self.road == "scenarios":
+            x = self._ascend_futures(state, self._futures(i, road), x0, zi)
+        else:
+            x = self.model.ascend(state, road, x0, zi, {"maxiter": self.maxiter, "ftol": 1e-10, "gtol": 1e-8}).x
+        self.plans[i, :h] = x
+        self.plans[i, h:] = x[-1]
         self.age[i] = 0
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):

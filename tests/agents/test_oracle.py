@@ -173,8 +173,12 @@ def test_bad_oracle_and_mpc_settings_are_named():
         PreviewMPC(horizon=0)
     with pytest.raises(OracleError, match="replan"):
         PreviewMPC(horizon=5, replan=6)
-    with pytest.raises(OracleError, match="mpc road must be one of preview, hold, got 'ahead'"):
+    with pytest.raises(OracleError, match="mpc road must be one of preview, hold, scenarios, got 'ahead'"):
         PreviewMPC(horizon=5, road="ahead")
+    with pytest.raises(OracleError, match="scenarios must be a positive integer, got 0"):
+        PreviewMPC(horizon=5, road="scenarios", scenarios=0)
+    with pytest.raises(OracleError, match=r"re-plans every step .*got replan 2"):
+        PreviewMPC(horizon=5, road="scenarios", replan=2)
 
 
 @pytest.mark.parametrize("road_model", ["preview", "hold"])
@@ -204,6 +208,60 @@ def test_mpc_plans_over_the_road_ahead_or_the_present_height_held(road_model):
     for planned, ahead in seen:
         assert np.ptp(ahead) > 0  # the road ahead does change over the horizon
         np.testing.assert_array_equal(planned, ahead if road_model == "preview" else np.full_like(ahead, ahead[0]))
+
+
+def test_road_futures_start_at_the_present_height_with_the_roads_increment_statistics():
+    from scipy.integrate import trapezoid
+
+    from agents.mpc import RoadFutures
+    from mr_suspension_env.roads import ISO8608_BAND, ISO8608Road
+
+    road = ISO8608Road(road_class="C", speed=20.0, duration=10.0, seed=3)
+    futures = RoadFutures(road, 400, np.random.default_rng(0))
+    assert road.seed not in [r.seed for r in futures.roads] and len({r.seed for r in futures.roads}) == 400
+    dt, n = 0.0025, 101  # 0.25 s ahead: 5 m of road at 20 m/s
+    x = futures.sample(0.01, n, dt)
+    assert x.shape == (400, n) and np.all(x[:, 0] == 0.01)
+    # the variance of a height increment over distance d: ∫ G_d(n)·2(1 − cos 2πnd) dn over the band
+    d = road.speed * dt * (n - 1)
+    freq = np.linspace(*ISO8608_BAND, 400_001)
+    expected = trapezoid(road.psd(freq) * 2 * (1 - np.cos(2 * np.pi * freq * d)), freq)
+    assert np.var(x[:, -1]) == pytest.approx(expected, rel=0.25)  # 400 draws: ~7 % spread
+    with pytest.raises(OracleError, match="ISO 8608 road's statistics, not from BumpRoad"):
+        RoadFutures(road_from_spec({"type": "bump", "height": 0.05, "length": 2.0, "speed": 10.0}, 1.0), 4,
+                    np.random.default_rng(0))
+
+
+def test_scenario_mpc_plans_over_sampled_futures_and_reduces_to_the_hold_mpc_on_the_held_road():
+    from agents.mpc import PreviewMPC
+    from agents.rollout import run_episodes
+
+    spec = {"type": "iso8608", "road_class": "D", "speed": 20.0, "seed": 5}
+    cfg = scenario_config(None, "v0", 0.3)
+    road = road_from_spec(spec, 0.3)
+    seen = []
+
+    class Held(PreviewMPC):  # every future is the present height held: the hold MPC's single forecast
+        def _futures(self, i, ahead):
+            seen.append((super()._futures(i, ahead), ahead.copy()))
+            return np.tile(np.full_like(ahead, ahead[0]), (4, 1))
+
+    held = Held(horizon=8, maxiter=3, road="scenarios", scenarios=4, recourse=False)
+    hold = PreviewMPC(horizon=8, maxiter=3, road="hold")
+    assert held.name == "mpc-H8-scenarios4-open-loop"
+    # four equal futures average to the one (exactly: 4 is a power of two), so the plans are the same bits
+    np.testing.assert_array_equal(run_episodes(held, cfg, 1, 0, roads=[road])[0],
+                                  run_episodes(hold, cfg, 1, 0, roads=[road])[0])
+    assert len(seen) == 30
+    for futures, ahead in seen:  # four futures from the present height, none of them the road ahead
+        assert futures.shape == (4, ahead.size) and np.all(futures[:, 0] == ahead[0])
+        assert np.ptp(futures[:, -1]) > 0 and not np.any(np.all(futures == ahead, axis=1))
+    tree = PreviewMPC(horizon=8, maxiter=3, road="scenarios", scenarios=2)
+    ret_tree = run_episodes(tree, cfg, 1, 0, roads=[road])[0][0]
+    assert math.isfinite(ret_tree) and tree.name == "mpc-H8-scenarios2"
+    with pytest.raises(OracleError, match="ISO 8608 road's statistics, not from BumpRoad"):
+        run_episodes(tree, cfg, 1, 0, roads=[road_from_spec({"type": "bump", "height": 0.05, "length": 2.0,
+                                                              "speed": 10.0}, 0.3)])
 
 
 def _cli(*args):
