@@ -21,10 +21,12 @@ reach, not a bound proved (a stochastic optimum could hedge where this plans on 
 futures instead of one forecast. Each starts at the present height and rises by the increments of an
 ISO 8608 road of the episode's class and speed with another seed (a random window of it), so the
 futures have the road's own statistics (the controller knows the class and speed, not the road). The
-plan is a two-stage scenario tree: one first command for all futures (the one applied; it cannot
-depend on which future comes), then a tail of commands per future (``recourse=True``: the plan knows
-it may adapt once the road shows itself), or one plan for all (``recourse=False``: open loop under
-uncertainty). It maximises the mean return over the futures and re-plans every step.
+plan maximises the mean return over the futures and is re-planned every step: one plan for all of
+them (``recourse=False``, the default: open loop under uncertainty, closed by the re-planning), or a
+two-stage scenario tree (``recourse=True``): one first command for all futures (the one applied; it
+cannot depend on which future comes), then a tail of commands per future. The tree's tails each know
+their future, so it plans as if it will adapt perfectly and does worse than one plan for all
+(``benchmarks/mpc_horizon.py``).
 """
 
 from __future__ import annotations
@@ -46,26 +48,32 @@ ROAD_MODELS = ("preview", "hold", "scenarios")
 
 
 class RoadFutures:
-    """Futures of an ISO 8608 road as a controller without preview may imagine them: ``count`` roads of
-    its class, speed and waviness with other seeds (drawn from ``rng``), read in random windows, each
-    window shifted to start at the present height. A stationary road's increments do not depend on
-    where they start, so these have the road's own statistics without its realisation."""
+    """Futures of an ISO 8608 road as a controller without preview may imagine them: roads of its class,
+    speed and waviness with other seeds (drawn from ``rng``), read in random windows, each window's
+    increments added to the present height, and taken away again for a mirrored future (antithetic
+    pairs: a Gaussian road's increments are symmetric, and the pairs' mean is the held road, so few
+    futures already centre on the least-squares forecast). A stationary road's increments do not
+    depend on where they start, so these have the road's own statistics without its realisation."""
 
     def __init__(self, road: Any, count: int, rng: np.random.Generator) -> None:
         if not isinstance(road, ISO8608Road):
             raise OracleError(f"mpc road 'scenarios' samples futures from an ISO 8608 road's statistics, not from "
                               f"{road!r}")
-        seeds = [int(s) for s in rng.integers(0, 2**31, 2 * count) if int(s) != road.seed][:count]
-        self.road, self.rng = road, rng
+        pairs = (count + 1) // 2
+        seeds = [int(s) for s in rng.integers(0, 2**31, 2 * pairs) if int(s) != road.seed][:pairs]
+        self.road, self.rng, self.count = road, rng, count
         self.roads = [dataclasses.replace(road, seed=s) for s in seeds]
 
     def sample(self, present: float, n: int, dt: float) -> np.ndarray:
-        """(count, n) heights at dt intervals, each future from ``present``."""
-        out = np.empty((len(self.roads), n))
+        """(count, n) heights at dt intervals, each future from ``present``; rows 2j and 2j + 1 mirror
+        each other about it."""
+        out = np.empty((2 * len(self.roads), n))
         for k, r in enumerate(self.roads):
             x = r.samples(self.rng.uniform(0.0, max(r.duration - (n - 1) * dt, 0.0)), dt, n)
-            out[k] = present + (x - x[0])
-        return out
+            x -= x[0]
+            out[2 * k] = present + x
+            out[2 * k + 1] = present - x
+        return out[: self.count]
 
 
 class PreviewMPC:
@@ -80,7 +88,7 @@ class PreviewMPC:
     observation_config: Mapping[str, Any] = {}
 
     def __init__(self, horizon: int = 50, replan: int = 1, maxiter: int = 20, road: str = "preview",
-                 scenarios: int = 8, recourse: bool = True, seed: int = 0) -> None:
+                 scenarios: int = 8, recourse: bool = False, seed: int = 0) -> None:
         for name, value in (("horizon", horizon), ("replan", replan), ("maxiter", maxiter),
                             ("scenarios", scenarios)):
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
@@ -94,7 +102,7 @@ class PreviewMPC:
         self.horizon, self.replan, self.maxiter, self.road = int(horizon), int(replan), int(maxiter), road
         self.scenarios, self.recourse, self.seed = int(scenarios), bool(recourse), int(seed)
         suffix = {"preview": "", "hold": "-hold",
-                  "scenarios": f"-scenarios{self.scenarios}" + ("" if self.recourse else "-open-loop")}[road]
+                  "scenarios": f"-scenarios{self.scenarios}" + ("-tree" if self.recourse else "")}[road]
         self.name = f"mpc-H{self.horizon}" + (f"-every{self.replan}" if self.replan > 1 else "") + suffix
         self.venv = None
         self.seconds = 0.0  # planning time, over all cars and steps

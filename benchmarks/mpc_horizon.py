@@ -2,11 +2,14 @@
 
 On the 9 ISO scenarios of the evaluation suite (its first evaluation seed, full 10 s episodes), the
 preview MPC (``agents.mpc.PreviewMPC``, re-planning every step) at horizons of 5, 10, 25 and 50 control
-steps (0.05–0.5 s of road ahead), and the same MPC at 25 steps with no preview (``road="hold"``: it plans
-on the present road height held, the least-squares forecast of a random-walk road; what a controller
-without preview could reach with an ideal observer), beside the passive car, the tuned hybrid law and the oracle (read
-from the oracle cache when the main job has filled it, else solved here). Prints and writes the mean
-gap closed, (R − R_passive)/(R_oracle − R_passive), and the planning cost per step.
+steps (0.05–0.5 s of road ahead), and the same MPC at 25 steps with no preview (what a controller
+without preview could reach with an ideal observer): planning on the present road height held
+(``road="hold"``, the least-squares forecast of a random-walk road) or on 8 or 16 sampled futures of
+the road (``road="scenarios"``, one plan for all, or a tail per future); beside the passive car, the tuned hybrid
+law and the oracle (read from the oracle cache when the main job has filled it, else solved here).
+Prints and writes the mean return, its change against the law's, the mean gap closed,
+(R − R_passive)/(R_oracle − R_passive), and the planning cost per step (about 45 minutes here, most of it
+the sampled futures' rows).
 
 Run: ``.venv/bin/python benchmarks/mpc_horizon.py [--model v0|v1] [--out FILE.md]`` (README: ``--out
 docs/results/mpc_horizon.md``, then ``scripts/results.py splice``).
@@ -33,7 +36,16 @@ from mr_suspension_env.batch import road_from_spec
 from mr_suspension_env.config import merge_config
 
 HORIZONS = (5, 10, 25, 50)
-HOLD_HORIZON = 25
+HOLD_HORIZON = 25  # the horizon of the MPCs without preview
+# What a controller without preview but with an ideal observer could reach: one forecast (the present
+# height held), or sampled futures of the road (``mpc.RoadFutures``), planned for with one plan for all
+# (open loop) or a tail per future (a two-stage scenario tree).
+NO_PREVIEW = (
+    ("present road height held", {"road": "hold"}),
+    ("8 sampled road futures, one plan for all", {"road": "scenarios", "scenarios": 8}),
+    ("16 sampled road futures, one plan for all", {"road": "scenarios", "scenarios": 16}),
+    ("8 sampled road futures, a tail per future", {"road": "scenarios", "scenarios": 8, "recourse": True}),
+)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -60,28 +72,33 @@ def main(argv: list[str] | None = None) -> int:
     def gap(r):
         return float(np.mean((r - r_passive) / (r_oracle - r_passive)))
 
-    rows = [f"| tuned hybrid law (no preview) | – | {np.mean(r_hybrid):.0f} | {100 * gap(r_hybrid):.1f} % | – |"]
-    print(f"passive {np.mean(r_passive):.0f}, hybrid {np.mean(r_hybrid):.0f} ({100 * gap(r_hybrid):.1f} %), "
-          f"oracle {np.mean(r_oracle):.0f}")
+    def vs_law(r):  # the change of the mean return against the law's, as issue 17's goal measures it
+        return 100 * (np.mean(r) - np.mean(r_hybrid)) / abs(np.mean(r_hybrid))
+
+    def row(label, horizon, r, planning):
+        print(f"{label}, H={horizon}: {np.mean(r):.0f}, gap closed {100 * gap(r):.1f} %, {vs_law(r):+.1f} % vs the "
+              f"law, {planning}", flush=True)
+        return (f"| {label} | {horizon} | {np.mean(r):.0f} | {vs_law(r):+.1f} % | {100 * gap(r):.1f} % | "
+                f"{planning} |")
+
+    print(f"passive {np.mean(r_passive):.0f}, oracle {np.mean(r_oracle):.0f}")
+    rows = [row("tuned hybrid law (no preview)", "–", r_hybrid, "–")]
+    for label, kwargs in NO_PREVIEW:
+        mpc = PreviewMPC(horizon=HOLD_HORIZON, **kwargs)
+        rows.append(row(f"MPC, no preview: {label}", HOLD_HORIZON, returns(mpc, cfg), f"{mpc.ms_per_step:.1f} ms"))
     for h in HORIZONS:
         mpc = PreviewMPC(horizon=h)
-        r = returns(mpc, cfg)
-        print(f"MPC H={h}: {np.mean(r):.0f}, gap closed {100 * gap(r):.1f} %, {mpc.ms_per_step:.1f} ms/step")
-        rows.append(f"| preview MPC | {h} ({h / cfg['control_frequency']:.2f} s) | {np.mean(r):.0f} | "
-                    f"{100 * gap(r):.1f} % | {mpc.ms_per_step:.1f} ms |")
-    hold = PreviewMPC(horizon=HOLD_HORIZON, road="hold")
-    r = returns(hold, cfg)
-    print(f"MPC H={HOLD_HORIZON}, road held: {np.mean(r):.0f}, gap closed {100 * gap(r):.1f} %")
-    rows.insert(1, f"| MPC, no preview (present road height held) | {HOLD_HORIZON} | {np.mean(r):.0f} | "
-                f"{100 * gap(r):.1f} % | {hold.ms_per_step:.1f} ms |")
-    rows.append(f"| oracle (the whole road) | – | {np.mean(r_oracle):.0f} | 100 % | – |")
+        rows.append(row("preview MPC", f"{h} ({h / cfg['control_frequency']:.2f} s)", returns(mpc, cfg),
+                        f"{mpc.ms_per_step:.1f} ms"))
+    rows.append(row("oracle (the whole road)", "–", r_oracle, "–"))
     if args.out:
         cmd = "benchmarks/mpc_horizon.py " + " ".join(shlex.quote(a) for a in (argv or sys.argv[1:]))
         Path(args.out).write_text(
             f"_Made by `.venv/bin/python {cmd.strip()}` on {dt.date.today().isoformat()}, MRQuarterCar-{args.model}: "
             f"the 9 ISO scenarios, seed "
             f"{suite.seeds[0]}; passive mean return {np.mean(r_passive):.0f}._\n\n"
-            "| policy | horizon (steps) | mean return | mean gap closed | planning per step |\n|---|---|---|---|---|\n"
+            "| policy | horizon (steps) | mean return | vs the law | mean gap closed | planning per step |\n"
+            "|---|---|---|---|---|---|\n"
             + "\n".join(rows) + "\n")
     return 0
 

@@ -217,16 +217,18 @@ def test_road_futures_start_at_the_present_height_with_the_roads_increment_stati
     from mr_suspension_env.roads import ISO8608_BAND, ISO8608Road
 
     road = ISO8608Road(road_class="C", speed=20.0, duration=10.0, seed=3)
-    futures = RoadFutures(road, 400, np.random.default_rng(0))
+    futures = RoadFutures(road, 800, np.random.default_rng(0))
     assert road.seed not in [r.seed for r in futures.roads] and len({r.seed for r in futures.roads}) == 400
     dt, n = 0.0025, 101  # 0.25 s ahead: 5 m of road at 20 m/s
     x = futures.sample(0.01, n, dt)
-    assert x.shape == (400, n) and np.all(x[:, 0] == 0.01)
+    assert x.shape == (800, n) and np.all(x[:, 0] == 0.01)
+    np.testing.assert_allclose(x[0::2] + x[1::2], 0.02, atol=1e-15)  # mirrored pairs about the present height
+    assert RoadFutures(road, 3, np.random.default_rng(0)).sample(0.0, n, dt).shape == (3, n)
     # the variance of a height increment over distance d: ∫ G_d(n)·2(1 − cos 2πnd) dn over the band
     d = road.speed * dt * (n - 1)
     freq = np.linspace(*ISO8608_BAND, 400_001)
     expected = trapezoid(road.psd(freq) * 2 * (1 - np.cos(2 * np.pi * freq * d)), freq)
-    assert np.var(x[:, -1]) == pytest.approx(expected, rel=0.25)  # 400 draws: ~7 % spread
+    assert np.var(x[:, -1]) == pytest.approx(expected, rel=0.25)  # 400 independent draws: ~7 % spread
     with pytest.raises(OracleError, match="ISO 8608 road's statistics, not from BumpRoad"):
         RoadFutures(road_from_spec({"type": "bump", "height": 0.05, "length": 2.0, "speed": 10.0}, 1.0), 4,
                     np.random.default_rng(0))
@@ -246,9 +248,9 @@ def test_scenario_mpc_plans_over_sampled_futures_and_reduces_to_the_hold_mpc_on_
             seen.append((super()._futures(i, ahead), ahead.copy()))
             return np.tile(np.full_like(ahead, ahead[0]), (4, 1))
 
-    held = Held(horizon=8, maxiter=3, road="scenarios", scenarios=4, recourse=False)
+    held = Held(horizon=8, maxiter=3, road="scenarios", scenarios=4)
     hold = PreviewMPC(horizon=8, maxiter=3, road="hold")
-    assert held.name == "mpc-H8-scenarios4-open-loop"
+    assert held.name == "mpc-H8-scenarios4"
     # four equal futures average to the one (exactly: 4 is a power of two), so the plans are the same bits
     np.testing.assert_array_equal(run_episodes(held, cfg, 1, 0, roads=[road])[0],
                                   run_episodes(hold, cfg, 1, 0, roads=[road])[0])
@@ -256,9 +258,9 @@ def test_scenario_mpc_plans_over_sampled_futures_and_reduces_to_the_hold_mpc_on_
     for futures, ahead in seen:  # four futures from the present height, none of them the road ahead
         assert futures.shape == (4, ahead.size) and np.all(futures[:, 0] == ahead[0])
         assert np.ptp(futures[:, -1]) > 0 and not np.any(np.all(futures == ahead, axis=1))
-    tree = PreviewMPC(horizon=8, maxiter=3, road="scenarios", scenarios=2)
+    tree = PreviewMPC(horizon=8, maxiter=3, road="scenarios", scenarios=2, recourse=True)
     ret_tree = run_episodes(tree, cfg, 1, 0, roads=[road])[0][0]
-    assert math.isfinite(ret_tree) and tree.name == "mpc-H8-scenarios2"
+    assert math.isfinite(ret_tree) and tree.name == "mpc-H8-scenarios2-tree"
     with pytest.raises(OracleError, match="ISO 8608 road's statistics, not from BumpRoad"):
         run_episodes(tree, cfg, 1, 0, roads=[road_from_spec({"type": "bump", "height": 0.05, "length": 2.0,
                                                               "speed": 10.0}, 0.3)])
