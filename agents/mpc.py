@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 from scipy import optimize
 
-from mr_suspension_env.roads import ISO8608Road
+from mr_suspension_env.roads import BANK_POINTS, BANK_SPACING, CompositeRoad, ISO8608BankRoad, ISO8608Road
 
 from .oracle import OracleError, ReturnModel
 
@@ -49,27 +49,44 @@ ROAD_MODELS = ("preview", "hold", "scenarios")
 
 class RoadFutures:
     """Futures of an ISO 8608 road as a controller without preview may imagine them: roads of its class,
-    speed and waviness with other seeds (drawn from ``rng``), read in random windows, each window's
+    speed and waviness with other seeds (drawn from ``rng``; for a road of the training sampler's bank,
+    other stretches of the bank; of a road with a bump on it, its ISO part), read in random windows, each window's
     increments added to the present height, and taken away again for a mirrored future (antithetic
     pairs: a Gaussian road's increments are symmetric, and the pairs' mean is the held road, so few
     futures already centre on the least-squares forecast). A stationary road's increments do not
     depend on where they start, so these have the road's own statistics without its realisation."""
 
     def __init__(self, road: Any, count: int, rng: np.random.Generator) -> None:
-        if not isinstance(road, ISO8608Road):
+        iso = road
+        if isinstance(road, CompositeRoad):  # a training road: ISO 8608 with a bump no forecast foresees
+            parts = [p for p in road.parts if isinstance(p, (ISO8608Road, ISO8608BankRoad))]
+            iso = parts[0] if len(parts) == 1 else road
+        if not isinstance(iso, (ISO8608Road, ISO8608BankRoad)):
             raise OracleError(f"mpc road 'scenarios' samples futures from an ISO 8608 road's statistics, not from "
                               f"{road!r}")
-        pairs = (count + 1) // 2
-        seeds = [int(s) for s in rng.integers(0, 2**31, 2 * pairs) if int(s) != road.seed][:pairs]
         self.road, self.rng, self.count = road, rng, count
-        self.roads = [dataclasses.replace(road, seed=s) for s in seeds]
+        self.pairs = (count + 1) // 2
+        self.roads: list[ISO8608Road] = []
+        self.bank: ISO8608BankRoad | None = None
+        if isinstance(iso, ISO8608BankRoad):  # another stretch of the shared bank per future (cheap)
+            self.bank = iso
+        else:
+            seeds = [int(s) for s in rng.integers(0, 2**31, 2 * self.pairs) if int(s) != iso.seed][: self.pairs]
+            self.roads = [dataclasses.replace(iso, seed=s) for s in seeds]
+
+    def _window(self, k: int, n: int, dt: float) -> np.ndarray:
+        if self.bank is not None:
+            r = dataclasses.replace(self.bank, offset=self.rng.random() * BANK_POINTS * BANK_SPACING)
+            return r.samples(0.0, dt, n)
+        r = self.roads[k]
+        return r.samples(self.rng.uniform(0.0, max(r.duration - (n - 1) * dt, 0.0)), dt, n)
 
     def sample(self, present: float, n: int, dt: float) -> np.ndarray:
         """(count, n) heights at dt intervals, each future from ``present``; rows 2j and 2j + 1 mirror
         each other about it."""
-        out = np.empty((2 * len(self.roads), n))
-        for k, r in enumerate(self.roads):
-            x = r.samples(self.rng.uniform(0.0, max(r.duration - (n - 1) * dt, 0.0)), dt, n)
+        out = np.empty((2 * self.pairs, n))
+        for k in range(self.pairs):
+            x = self._window(k, n, dt)
             x -= x[0]
             out[2 * k] = present + x
             out[2 * k + 1] = present - x

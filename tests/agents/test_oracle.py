@@ -210,15 +210,22 @@ def test_mpc_plans_over_the_road_ahead_or_the_present_height_held(road_model):
         np.testing.assert_array_equal(planned, ahead if road_model == "preview" else np.full_like(ahead, ahead[0]))
 
 
-def test_road_futures_start_at_the_present_height_with_the_roads_increment_statistics():
+@pytest.mark.parametrize("kind", ["iso8608", "training mix, with a bump"])
+def test_road_futures_start_at_the_present_height_with_the_roads_increment_statistics(kind):
     from scipy.integrate import trapezoid
 
     from agents.mpc import RoadFutures
-    from mr_suspension_env.roads import ISO8608_BAND, ISO8608Road
+    from mr_suspension_env.roads import ISO8608_BAND, ISO8608Road, RoadSampler
 
     road = ISO8608Road(road_class="C", speed=20.0, duration=10.0, seed=3)
-    futures = RoadFutures(road, 800, np.random.default_rng(0))
-    assert road.seed not in [r.seed for r in futures.roads] and len({r.seed for r in futures.roads}) == 400
+    if kind == "iso8608":
+        futures = RoadFutures(road, 800, np.random.default_rng(0))
+        assert road.seed not in [r.seed for r in futures.roads] and len({r.seed for r in futures.roads}) == 400
+    else:  # a bank stretch with a bump on it: the futures are the bank's other stretches, bumps unforeseen
+        sampled = RoadSampler(classes=("C",), speed_range=(20.0, 20.0), bump_probability=1.0).sample(
+            np.random.default_rng(1))
+        futures = RoadFutures(sampled, 800, np.random.default_rng(0))
+        assert futures.bank is sampled.parts[0]
     dt, n = 0.0025, 101  # 0.25 s ahead: 5 m of road at 20 m/s
     x = futures.sample(0.01, n, dt)
     assert x.shape == (800, n) and np.all(x[:, 0] == 0.01)
