@@ -28,8 +28,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    "(policy 'mpc'; default 50 = 0.5 s at 100 Hz)")
     p.add_argument("--mpc-replan", type=int, default=1, help="the preview MPC re-plans every N steps (default 1)")
     p.add_argument("--mpc-maxiter", type=int, default=20, help="L-BFGS-B iterations per MPC plan (default 20)")
-    p.add_argument("--mpc-road", choices=("preview", "hold"), default="preview", help="the road the MPC plans over: "
-                   "the road ahead (default) or its present height held (no preview; row mpc-H<n>-hold)")
+    p.add_argument("--mpc-road", choices=("preview", "hold", "scenarios"), default="preview", help="the road the "
+                   "MPC plans over: the road ahead (default), its present height held (no preview; row "
+                   "mpc-H<n>-hold) or sampled futures of an ISO 8608 road (no preview; row mpc-H<n>-scenarios<N>)")
+    p.add_argument("--mpc-scenarios", type=int, default=8, help="with --mpc-road scenarios: the futures planned "
+                   "over (default 8)")
+    p.add_argument("--mpc-tree", action="store_true", help="with --mpc-road scenarios: a tail of commands per "
+                   "future after one first command, instead of one plan for all")
     p.add_argument("--oracle-cache", default="default", help="folder of the oracle's cached optima (policy "
                    "'oracle'; default $MR_SUSPENSION_CACHE/oracle or ~/.cache/mr-suspension-env/oracle); "
                    "'none': no cache")
@@ -67,7 +72,7 @@ def run(args: argparse.Namespace, command: str | None = None) -> int:
         if args.workers < 1:
             raise EvaluationError(f"--workers must be a positive integer, got {args.workers}")
         mpc = {"horizon": args.mpc_horizon, "replan": args.mpc_replan, "maxiter": args.mpc_maxiter,
-               "road": args.mpc_road}
+               "road": args.mpc_road, "scenarios": args.mpc_scenarios, "recourse": args.mpc_tree}
         cache = None if args.oracle_cache.lower() == "none" else args.oracle_cache
         out = evaluate(args.policies, args.suite, args.seeds, args.out, args.scenarios, args.force, command,
                        progress=not args.no_progress, env_config=env_config, model=args.model, mpc=mpc,

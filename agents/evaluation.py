@@ -120,7 +120,7 @@ def add_gap_closed(rows: list[dict[str, Any]]) -> None:
 def evaluate(policies: Sequence[str] | None, suite_path: str | Path, seeds: int | None, out_dir: str | Path,
              scenarios: Sequence[str] | None = None, force: bool = False, command: str = "evaluate.py",
              progress: bool = True, env_config: Mapping[str, Any] | None = None, model: str = "v0",
-             mpc: Mapping[str, int] | None = None, oracle_cache: str | Path | None = "default",
+             mpc: Mapping[str, Any] | None = None, oracle_cache: str | Path | None = "default",
              workers: int = 1) -> Path:
     """Run the benchmark and write the outputs into ``out_dir``: built in a temporary folder beside it
     and moved into place at the end, so a failed run never leaves a partial report looking complete.

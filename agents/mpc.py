@@ -14,13 +14,14 @@ episode's end its horizon is what is left of the road buffer.
 ``road="hold"`` takes the preview away: the plan assumes the road stays at its present height over the
 horizon. On an ISO 8608 road (height spectrum ∝ n⁻², a random walk over the standard's band) the present
 height is the least-squares forecast of every later one, so this is the MPC of a controller without
-preview that still has the ideal observer: a near-causal reference for what sensors-only control can
-reach, not a bound proved (a stochastic optimum could hedge where this plans on one forecast).
+preview that still has the ideal observer. It plans on one forecast as if it were certain, so it
+is not the best such a controller can do: a plan that hedges over the road's possible futures does
+better.
 
 ``road="scenarios"`` is that hedge: no preview either, but the plan weighs ``scenarios`` sampled road
-futures instead of one forecast. Each starts at the present height and rises by the increments of an
-ISO 8608 road of the episode's class and speed with another seed (a random window of it), so the
-futures have the road's own statistics (the controller knows the class and speed, not the road). The
+futures instead of one forecast (:class:`RoadFutures`: the increments of other roads of the episode's
+class and speed, added to the present height; the controller knows the class and speed, not the
+road). The
 plan maximises the mean return over the futures and is re-planned every step: one plan for all of
 them (``recourse=False``, the default: open loop under uncertainty, closed by the re-planning), or a
 two-stage scenario tree (``recourse=True``): one first command for all futures (the one applied; it

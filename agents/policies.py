@@ -207,12 +207,12 @@ MPC_NAME = "mpc"  # the preview MPC (``mpc.PreviewMPC``)
 
 
 def resolve_policies(names: Sequence[str] | None, env_config: Mapping[str, Any] | None = None,
-                     model: str = "v0", mpc: Mapping[str, int] | None = None) -> list[tuple[str, Any, dict[str, Any]]]:
+                     model: str = "v0", mpc: Mapping[str, Any] | None = None) -> list[tuple[str, Any, dict[str, Any]]]:
     """(label, policy, env config) for each name: a baseline name, ``mpc``, ``oracle`` (its policy
     entry is None: ``evaluation`` solves it per episode), a run folder or a seed-set folder.
     ``env_config`` (e.g. another damper) is the base of every policy's env config; the baselines then
     command over that damper's range, with the tuned values of ``model`` (``configs/baselines.yml``);
-    ``mpc``: the preview MPC's settings (horizon, replan, maxiter)."""
+    ``mpc``: the MPC's settings (``mpc.PreviewMPC``'s arguments: horizon, replan, maxiter, road, …)."""
     base = dict(env_config or {})
     v_max = float(merge_config(default_config(), base)["mr_damper"].get("v_max", MRDamperParams.v_max))
     if not names:
