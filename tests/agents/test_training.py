@@ -286,3 +286,15 @@ def test_the_discount_ablation_is_ppo_yml_with_another_gamma_and_preview_ppo_sha
     noise = load_hyperparameters("ppo", ROOT / "configs/ablations/ppo_sensor_noise.yml")
     evaluated_with = yaml.safe_load((ROOT / "configs/ablations/sensor_noise.yml").read_text())
     assert {k: v for k, v in noise.items() if shipped.get(k) != v} == {"env_config": evaluated_with}
+
+
+def test_the_no_preview_dagger_ablation_is_dagger_yml_with_the_hedging_expert():
+    from agents.imitation import check_dagger
+    from agents.training import load_hyperparameters
+
+    shipped = load_hyperparameters("dagger", env_id="MRQuarterCar-v0")
+    ablation = load_hyperparameters("dagger", ROOT / "configs/ablations/dagger_no_preview_expert.yml",
+                                    env_id="MRQuarterCar-v0")
+    assert {k: v for k, v in ablation.items() if shipped.get(k) != v} == {
+        "expert": {**shipped["expert"], "road": "scenarios", "scenarios": 8}}
+    check_dagger(ablation, "dagger_no_preview_expert.yml")
