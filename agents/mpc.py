@@ -38,7 +38,6 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-from scipy import optimize
 
 from mr_suspension_env.roads import BANK_POINTS, BANK_SPACING, CompositeRoad, ISO8608BankRoad, ISO8608Road
 
@@ -122,6 +121,7 @@ class PreviewMPC:
         suffix = {"preview": "", "hold": "-hold",
                   "scenarios": f"-scenarios{self.scenarios}" + ("-tree" if self.recourse else "")}[road]
         self.name = f"mpc-H{self.horizon}" + (f"-every{self.replan}" if self.replan > 1 else "") + suffix
+        self._options = {"maxiter": self.maxiter, "ftol": 1e-10, "gtol": 1e-8}  # each plan's L-BFGS-B run
         self.venv = None
         self.seconds = 0.0  # planning time, over all cars and steps
         self.car_steps = 0
@@ -149,31 +149,19 @@ class PreviewMPC:
         s, h = futures.shape[0], x0.size
         tails = s if self.recourse else 1
 
-        def plans(v):
-            return [np.concatenate((v[:1], v[1 + (k % tails) * (h - 1): 1 + (k % tails + 1) * (h - 1)]))
-                    for k in range(s)]
-
-        def mean_return(v):
+        def mean_return(v):  # v: the first command, then the tails of h − 1 commands
             total, grad = 0.0, np.zeros_like(v)
-            for k, u in enumerate(plans(v)):
-                r, g = self.model.value_and_gradient(state, futures[k], u, zi)
+            for k in range(s):
+                j = 1 + (k % tails) * (h - 1)
+                r, g = self.model.value_and_gradient(state, futures[k], np.concatenate((v[:1], v[j: j + h - 1])), zi)
                 total += r
                 grad[0] += g[0]
-                j = 1 + (k % tails) * (h - 1)
                 grad[j: j + h - 1] += g[1:]
             return total / s, grad / s
 
         v0 = np.concatenate((x0[:1], np.tile(x0[1:], tails)))
-        scale = max(abs(mean_return(v0)[0]), 1e-12)
-
-        def fun(v):
-            r, g = mean_return(v)
-            return -r / scale, -g / scale
-
-        lo, hi = self.model.v_min, self.model.v_max
-        res = optimize.minimize(fun, v0, jac=True, method="L-BFGS-B", bounds=[(lo, hi)] * v0.size,
-                                options={"maxiter": self.maxiter, "ftol": 1e-10, "gtol": 1e-8})
-        return np.concatenate((res.x[:1], res.x[1:].reshape(tails, h - 1).mean(axis=0)))
+        x = self.model.ascend_objective(mean_return, v0, self._options).x
+        return np.concatenate((x[:1], x[1:].reshape(tails, h - 1).mean(axis=0)))
 
     def _plan(self, i: int) -> None:
         b = self.venv.batch
@@ -193,7 +181,7 @@ class PreviewMPC:
         if self.road == "scenarios":
             x = self._ascend_futures(state, self._futures(i, road), x0, zi)
         else:
-            x = self.model.ascend(state, road, x0, zi, {"maxiter": self.maxiter, "ftol": 1e-10, "gtol": 1e-8}).x
+            x = self.model.ascend(state, road, x0, zi, self._options).x
         self.plans[i, :h] = x
         self.plans[i, h:] = x[-1]
         self.age[i] = 0

@@ -24,7 +24,7 @@ import math
 import os
 import time
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -129,13 +129,19 @@ class ReturnModel:
 
     def ascend(self, state: np.ndarray, road: np.ndarray, x0: np.ndarray, zi: np.ndarray | None,
                options: Mapping[str, Any]) -> optimize.OptimizeResult:
-        """One bounded L-BFGS-B run (scipy ``options``) on the return from the commands x0, the objective
-        scaled by x0's return so that the solver's tolerances see a number of order 1."""
-        r0, _ = self.value_and_gradient(state, road, x0, zi)
+        """One bounded L-BFGS-B run (scipy ``options``) on the return from the commands x0."""
+        return self.ascend_objective(lambda v: self.value_and_gradient(state, road, v, zi), x0, options)
+
+    def ascend_objective(self, objective: Callable[[np.ndarray], tuple[float, np.ndarray]], x0: np.ndarray,
+                         options: Mapping[str, Any]) -> optimize.OptimizeResult:
+        """One bounded L-BFGS-B run (scipy ``options``) maximising ``objective(v)`` = (return, gradient)
+        over commands v in the damper's range from x0, scaled by x0's value so that the solver's
+        tolerances see a number of order 1 (``ascend``'s one road, or the MPC's mean over road futures)."""
+        r0, _ = objective(x0)
         scale = max(abs(r0), 1e-12)
 
         def fun(v):
-            r, g = self.value_and_gradient(state, road, v, zi)
+            r, g = objective(v)
             return -r / scale, -g / scale
 
         return optimize.minimize(fun, x0, jac=True, method="L-BFGS-B", bounds=[(self.v_min, self.v_max)] * x0.size,
