@@ -63,7 +63,7 @@ class RoadFutures:
             iso = parts[0] if len(parts) == 1 else road
         if not isinstance(iso, (ISO8608Road, ISO8608BankRoad)):
             raise OracleError(f"mpc road 'scenarios' samples futures from an ISO 8608 road's statistics, not from "
-                              f"{road!r}")
+                              f"{road!r}; give it ISO 8608 roads only (evaluate.py: --scenarios iso-B-10 …)")
         self.road, self.rng, self.count = road, rng, count
         self.pairs = (count + 1) // 2
         self.roads: list[ISO8608Road] = []
@@ -116,6 +116,9 @@ class PreviewMPC:
             raise OracleError(f"mpc road must be one of {', '.join(ROAD_MODELS)}, got {road!r}")
         if road == "scenarios" and replan != 1:  # only the first command is common to all futures
             raise OracleError(f"mpc road 'scenarios' re-plans every step (replan 1), got replan {replan}")
+        if recourse and road != "scenarios":  # a tail per future needs futures
+            raise OracleError(f"mpc recourse (a tail per road future, --mpc-tree) needs road 'scenarios', got road "
+                              f"{road!r}")
         self.horizon, self.replan, self.maxiter, self.road = int(horizon), int(replan), int(maxiter), road
         self.scenarios, self.recourse, self.seed = int(scenarios), bool(recourse), int(seed)
         suffix = {"preview": "", "hold": "-hold",

@@ -179,6 +179,8 @@ def test_bad_oracle_and_mpc_settings_are_named():
         PreviewMPC(horizon=5, road="scenarios", scenarios=0)
     with pytest.raises(OracleError, match=r"re-plans every step .*got replan 2"):
         PreviewMPC(horizon=5, road="scenarios", replan=2)
+    with pytest.raises(OracleError, match=r"recourse .* needs road 'scenarios', got road 'hold'"):
+        PreviewMPC(horizon=5, road="hold", recourse=True)
 
 
 @pytest.mark.parametrize("road_model", ["preview", "hold"])
