@@ -1,7 +1,9 @@
 """A residual policy on top of a tuned classic law, searched by CMA-ES: ``train.py --algo residual``.
 
 v = clip(v_law(o) + W₂·tanh(W₁·ô + b₁) + b₂, 0, v_max): the law's command (the tuned hybrid
-skyhook–groundhook law by default, its parameters frozen into the model) plus a one-hidden-layer tanh
+skyhook–groundhook law by default, its parameters frozen into the model; or, on the quarter car, a
+trained policy, ``law: models/dagger_MRQuarterCar-v0``, a run folder the model refers to by its path)
+plus a one-hidden-layer tanh
 network of the observation ô, standardised by its mean and spread under the law on 128 training roads
 (``NORMALISATION_SEED``). On the multi-corner tasks (``MRHalfCar-v0``, ``MRFullCar-v0``) the law is a
 vehicle law of ``vehicle_laws`` with its values from ``configs/vehicle_baselines.yml`` (per-corner hybrid by
@@ -59,9 +61,11 @@ def check_residual(hp: Mapping[str, Any], source: str, env_id: str | None = None
         raise ConfigError(f"{source}: sigma must be a positive number (CMA-ES's initial step), got {sigma!r}")
     law = hp.get("law", "hybrid")
     laws = vehicle_law_names() if env_id in VEHICLE_TASKS else baseline_names()
-    if law not in laws or law == "passive":
+    if is_run_folder(law) and env_id not in VEHICLE_TASKS:
+        check_policy_law(law, env_id, source)
+    elif law not in laws or law == "passive":
         raise ConfigError(f"{source}: law must be one of the MR baselines ({', '.join(laws)}; not "
-                          f"passive), got {law!r}")
+                          f"passive){'' if env_id in VEHICLE_TASKS else ' or a trained run folder'}, got {law!r}")
     arch = dict(hp.get("policy_kwargs", {})).get("net_arch", [8])
     if not (isinstance(arch, list) and len(arch) == 1 and isinstance(arch[0], int) and arch[0] >= 1):
         raise ConfigError(f"{source}: policy_kwargs.net_arch must be one hidden layer, e.g. [8], got {arch!r}")
@@ -71,6 +75,33 @@ def check_residual(hp: Mapping[str, Any], source: str, env_id: str | None = None
     if inputs not in INPUTS or (inputs == "own_corner" and env_id not in VEHICLE_TASKS):
         raise ConfigError(f"{source}: inputs must be one of {', '.join(INPUTS)} (own_corner: each damper's correction "
                           f"from its own corner's sensors, a multi-corner task only), got {inputs!r}")
+
+
+def is_run_folder(law: Any) -> bool:
+    """Whether a residual's ``law`` names a trained run folder rather than a baseline."""
+    from .baselines import baseline_names
+
+    return isinstance(law, str) and law not in baseline_names() and Path(law, "run_info.json").is_file()
+
+
+def check_policy_law(folder: str, env_id: str | None, source: str) -> None:
+    """Raise :class:`ConfigError` unless the run ``folder`` is a quarter-car policy for ``env_id``'s car
+    that acts on the default observation (what the residual's env gives it)."""
+    from .policies import load_trained
+    from .training import ENV_ID
+
+    try:
+        policy = load_trained(folder)
+        trained_on = json.loads(Path(folder, "run_info.json").read_text())["env_id"]
+        car = model_of(trained_on)
+    except Exception as exc:  # EvaluationError, a vehicle run, an unreadable record
+        raise ConfigError(f"{source}: law {folder!r}: not a quarter-car policy ({exc})") from None
+    if policy.observation_config:
+        raise ConfigError(f"{source}: law {folder!r} acts on another observation ({policy.observation_config}); a "
+                          f"residual's law acts on the default one")
+    if car != model_of(env_id or ENV_ID):
+        raise ConfigError(f"{source}: law {folder!r} was trained on {trained_on}, another car than "
+                          f"{env_id or ENV_ID}'s")
 
 
 class ResidualModel:
@@ -106,6 +137,10 @@ class ResidualModel:
 
     def _make_law(self, v_max: float) -> tuple[Any, int, np.ndarray | None]:
         """The law, the number of dampers it drives, and each damper's corner's sensor columns."""
+        if self.vehicle is None and is_run_folder(self.law_name):
+            from .policies import load_trained
+
+            return load_trained(self.law_name), 1, None
         if self.vehicle is None:
             from .baselines import make_controller
 
@@ -208,6 +243,8 @@ def tuned_law(name: str, env_id: str, venv: Any) -> Any:
         return make_vehicle_controller(name, venv, tuned.get(name))
     from .baselines import make_controller
 
+    if is_run_folder(name):
+        return make_controller(name)
     return make_controller(name, v_max=float(venv.single_action_space.high[0]), model=model_of(env_id))
 
 
@@ -253,9 +290,11 @@ def run_residual(setup: RunSetup, log: Callable[[str], None] | None = None) -> d
         per_generation = population * roads * steps
         generations = max(1, math.ceil(int(hp["n_timesteps"]) / per_generation))
         every = max(1, round(int(hp.get("eval_freq", 20 * per_generation)) / per_generation))
-        law = tuned_law(hp.get("law", "hybrid"), env_id, venv)
+        law_name = hp.get("law", "hybrid")
+        law = tuned_law(law_name, env_id, venv)
         hidden = int(dict(hp.get("policy_kwargs", {})).get("net_arch", [8])[0])
-        model = ResidualModel(law.name, law.values, *observation_statistics(law, cfg, env_id), hidden, v_max,
+        named = (law_name, {}) if is_run_folder(law_name) else (law.name, law.values)  # a policy: by its folder
+        model = ResidualModel(*named, *observation_statistics(law, cfg, env_id), hidden, v_max,
                               vehicle={"env_id": env_id, "env_config": cfg} if vehicle else None,
                               inputs=hp.get("inputs", "all"))
         write_record(setup)

@@ -187,6 +187,40 @@ def test_a_half_car_residual_run_starts_at_the_tuned_law_and_is_evaluated_as_a_r
     assert (tmp_path / "models" / "best_MRHalfCar-v0").resolve() == dest.resolve()
 
 
+def test_a_residual_on_a_trained_policy_starts_at_that_policy_and_reloads_it(tmp_path):
+    # law: a run folder (the shipped no-preview DAgger student): the search starts at the student's own
+    # return, and the saved model rebuilds its base from the folder
+    from agents.baselines import make_controller
+    from agents.rollout import episode_returns
+    from agents.training import VALIDATION_SEED
+
+    student = str(ROOT / "models" / "dagger_MRQuarterCar-v0")
+    (tmp_path / "r.yml").write_text(yaml.safe_dump({"MRQuarterCar-v0": {**TINY, "law": student}}))
+    res = train_cli("--algo", "residual", "--config", str(tmp_path / "r.yml"), "--run-dir", str(tmp_path / "run"))
+    assert res.returncode == 0, res.stderr
+    info = json.loads((tmp_path / "run" / "run_info.json").read_text())
+    cfg = TINY["env_config"]
+    own = episode_returns(make_controller(student), cfg, 2, VALIDATION_SEED).mean()
+    assert info["law_validation_return"] == pytest.approx(own, rel=1e-12)
+    c = make_controller(str(tmp_path / "run"))
+    assert c.model.law_name == student and c.model.law_values == {}
+    again = episode_returns(c, cfg, 2, VALIDATION_SEED).mean()
+    assert again == pytest.approx(info["best_validation_return"], rel=1e-9)
+
+
+def test_a_residuals_policy_law_must_be_a_quarter_car_run_on_the_default_observation(tmp_path):
+    from agents.training import ConfigError, check_hyperparameters
+
+    not_a_run = tmp_path / "empty"
+    not_a_run.mkdir()
+    (not_a_run / "run_info.json").write_text("{}")
+    for folder, words in ((not_a_run, "not a quarter-car policy"),
+                          (ROOT / "models" / "dagger_MRQuarterCarPreview-v0", "another observation"),
+                          (ROOT / "models" / "residual_MRQuarterCar-v1", "another car")):
+        with pytest.raises(ConfigError, match=words):
+            check_hyperparameters("residual", {**TINY, "law": str(folder)}, "r.yml", env_id="MRQuarterCar-v0")
+
+
 def test_a_multi_corner_task_takes_its_own_laws():
     from agents.training import ConfigError, check_hyperparameters
 
