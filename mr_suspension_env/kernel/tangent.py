@@ -3,7 +3,10 @@ to the commands (``agents/oracle.py``).
 
 Each ``*_jvp`` function mirrors one function of ``rates``, ``stroke_map``, ``rk4`` and ``one_car`` line by
 line: it returns that function's values, computed by the function itself (so they are the kernel's
-bit for bit), and their directional derivatives along the tangents passed beside the inputs. Nothing
+bit for bit), and their directional derivatives along the tangents passed beside the inputs; the
+substep's two (``substep_tangent``, ``two_pieces_tangent``) take its values from the caller instead, which
+steps the car once for all eight directions of a Jacobian (each direction took the primal substep again
+before, about half a Jacobian's cost). Nothing
 is approximated: branches take the branch the values take, the exact z map is differentiated in the
 form it is evaluated in (the Riccati addition formula's d/du = 4E/D², d/dx = 4E(1−u²)/D²), a split
 substep (``one_car.two_pieces``) is differentiated through the place of its split too. Where the
@@ -38,7 +41,7 @@ from .layout import (
     P_WPOS,
     P_ZSPLIT,
 )
-from .one_car import in_two_pieces, split_point, substep
+from .one_car import split_point, substep, two_pieces
 from .rates import coefficients, contact, finite, hoisted, internal_rate, rates, record, road_quadratic, road_rates
 from .stroke_map import bouc_wen_z
 
@@ -210,13 +213,13 @@ def _sum_jvp(k1, k2, k3, k4, h6, d1, d2, d3, d4, dh6):
 
 
 @njit(cache=True, error_model="numpy")
-def substep_jvp(start, v, rm, r1_road, h, e_half, mr, q, p, dstart, dv, drm, dr1_road, dh, de_half):
-    """``one_car.substep`` and its tangent. start = (x_B, v_B, x_W, v_W, y, z, U, a_B, a_W, ẏ, r) as the
-    substep reads them, dstart its tangent (length ``N_CARRY``); returns (the substep's result, the
-    tangent of its first 11 entries)."""
+def substep_tangent(res, start, v, rm, r1_road, h, e_half, mr, q, p, dstart, dv, drm, dr1_road, dh, de_half):
+    """The tangent of ``one_car.substep``: start = (x_B, v_B, x_W, v_W, y, z, U, a_B, a_W, ẏ, r) as the
+    substep reads them, dstart its tangent (length ``N_CARRY``), ``res`` the substep's result for these
+    arguments (taken once by the caller for all directions of a Jacobian); returns the tangent of the
+    result's first 11 entries."""
     xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1 = start
     dxb, dvb, dxw, dvw, dy, dz, du, dab1, daw1, dyd1, dr1 = dstart
-    res = substep(xb, vb, xw, vw, y, z, u, ab1, aw1, yd1, r1, v, rm, r1_road, h, e_half, mr, q, p)
     h2, dh2 = 0.5 * h, 0.5 * dh
     u_mid = v + (u - v) * e_half
     du_mid = dv + (du - dv) * e_half + (u - v) * de_half
@@ -245,7 +248,7 @@ def substep_jvp(start, v, rm, r1_road, h, e_half, mr, q, p, dstart, dv, drm, dr1
     xb_n, vb_n, xw_n, vw_n, y_n, z_n = res[0], res[1], res[2], res[3], res[4], res[5]
     _, dend = rates_jvp(mr, xb_n, vb_n, xw_n, vw_n, y_n, z_n, coef_end, r1_road, q,
                         dxb_n, dvb_n, dxw_n, dvw_n, dy_n, dz_n, dcoef_end, dr1_road)
-    return res, (dxb_n, dvb_n, dxw_n, dvw_n, dy_n, dz_n, du_end, dend[0], dend[1], dend[2], dend[3])
+    return (dxb_n, dvb_n, dxw_n, dvw_n, dy_n, dz_n, du_end, dend[0], dend[1], dend[2], dend[3])
 
 
 @njit(cache=True, error_model="numpy")
@@ -280,17 +283,18 @@ def split_point_jvp(start, xr0, vr0, end_xb, end_xw, end_vw, end_r, xr1, vr1, q,
 
 
 @njit(cache=True, error_model="numpy")
-def two_pieces_jvp(start, t, v, xr0, xrm, xr1, h, mr, q, p, dstart, dt, dv):
-    """The end of ``one_car.two_pieces`` (as ``in_two_pieces`` returns it) and its tangent, the split's
-    place t moving by dt."""
-    res = in_two_pieces(start, t, v, xr0, xrm, xr1, h, mr, q, p)
+def two_pieces_tangent(pieces, start, t, v, xr0, xrm, xr1, h, mr, q, p, dstart, dt, dv):
+    """The tangent of the end of ``one_car.two_pieces`` (as ``in_two_pieces`` returns it), the split's place
+    t moving by dt; ``pieces`` is ``two_pieces`` for these arguments (the state at the split and at the
+    end), taken once by the caller for all directions."""
     b, a = road_quadratic(xr0, xrm, xr1)
     inv_h = 1.0 / h
     sigma = p[P_SIGMA]
     h1, dh1 = t * h, dt * h
     e1 = math.exp(-sigma * 0.5 * h1)
-    r, dr = substep_jvp(
-        start, v, (xr0 + 0.5 * t * (b + 0.5 * t * a), (b + t * a) * inv_h),
+    r = pieces[0]
+    dr = substep_tangent(
+        r, start, v, (xr0 + 0.5 * t * (b + 0.5 * t * a), (b + t * a) * inv_h),
         (xr0 + t * (b + t * a), (b + 2.0 * t * a) * inv_h), h1, e1, mr, q, p,
         dstart, dv, ((0.5 * b + 0.5 * t * a) * dt, a * inv_h * dt), ((b + 2.0 * t * a) * dt, 2.0 * a * inv_h * dt),
         dh1, -sigma * 0.5 * dh1 * e1,
@@ -298,12 +302,11 @@ def two_pieces_jvp(start, t, v, xr0, xrm, xr1, h, mr, q, p, dstart, dt, dv):
     h2 = h - h1
     e2 = math.exp(-sigma * 0.5 * h2)
     tm, dtm = 0.5 * (1.0 + t), 0.5 * dt
-    _, dres = substep_jvp(
-        r[:11], v, (xr0 + tm * (b + tm * a), (b + 2.0 * tm * a) * inv_h), (xr1, (b + 2.0 * a) * inv_h), h2, e2,
-        mr, q, p, dr, dv, ((b + 2.0 * tm * a) * dtm, 2.0 * a * inv_h * dtm), (0.0, 0.0), -dh1,
+    return substep_tangent(
+        pieces[1], r[:11], v, (xr0 + tm * (b + tm * a), (b + 2.0 * tm * a) * inv_h), (xr1, (b + 2.0 * a) * inv_h),
+        h2, e2, mr, q, p, dr, dv, ((b + 2.0 * tm * a) * dtm, 2.0 * a * inv_h * dtm), (0.0, 0.0), -dh1,
         sigma * 0.5 * dh1 * e2,
     )
-    return res, dres
 
 
 @njit(cache=True, error_model="numpy")
@@ -348,19 +351,23 @@ def rollout_jacobians(state, volts, road, h, m, p, states_out, channels, jac_sta
             base = o + 2 * j
             x0, xm, x1 = road[base], road[base + 1], road[base + 2]
             vr0, vrm, vr1 = road_rates(x0, xm, x1, inv_h) if q[17] else (0.0, 0.0, 0.0)
-            res = cur + (0.0,)  # noqa: RUF005 (numba) typed as the substep result; set by the loop below
+            # the primal substep (and its split) once; then each direction's tangent along it
+            res = substep(cur[0], cur[1], cur[2], cur[3], cur[4], cur[5], cur[6], cur[7], cur[8], cur[9], cur[10],
+                          v, (xm, vrm), (x1, vr1), h, e_half, mr, q, p)
+            t = split_point(cur, x0, vr0, res[0], res[2], res[3], res[10], x1, vr1, q) if split else 2.0
+            pieces = two_pieces(cur, t, v, x0, xm, x1, h, mr, q, p) if t < 1.0 else (res, res)
             for d in range(N_DIR):
                 t_ = tan[d]
                 dstart = (t_[0], t_[1], t_[2], t_[3], t_[4], t_[5], t_[6], t_[7], t_[8], t_[9], t_[10])
                 dv = 1.0 if d == N_STATE else 0.0
-                res, dres = substep_jvp(cur, v, (xm, vrm), (x1, vr1), h, e_half, mr, q, p, dstart, dv, (0.0, 0.0),
-                                        (0.0, 0.0), 0.0, 0.0)
-                if split:
-                    t, dts = split_point_jvp(cur, x0, vr0, res[0], res[2], res[3], res[10], x1, vr1, q, dstart, dres)
-                    if t < 1.0:
-                        res, dres = two_pieces_jvp(cur, t, v, x0, xm, x1, h, mr, q, p, dstart, dts, dv)
+                dres = substep_tangent(res, cur, v, (xm, vrm), (x1, vr1), h, e_half, mr, q, p, dstart, dv, (0.0, 0.0),
+                                       (0.0, 0.0), 0.0, 0.0)
+                if t < 1.0:
+                    dts = split_point_jvp(cur, x0, vr0, res[0], res[2], res[3], res[10], x1, vr1, q, dstart, dres)[1]
+                    dres = two_pieces_tangent(pieces, cur, t, v, x0, xm, x1, h, mr, q, p, dstart, dts, dv)
                 for i in range(N_CARRY):
                     nxt[d, i] = dres[i]
+            res = pieces[1]
             tan[:, :] = nxt
             cur = (res[0], res[1], res[2], res[3], res[4], res[5], res[6], res[7], res[8], res[9], res[10])
         xb, vb, xw, vw, y, z, u, ab, aw = cur[0], cur[1], cur[2], cur[3], cur[4], cur[5], cur[6], cur[7], cur[8]
