@@ -5,8 +5,7 @@ Each ``*_jvp`` function mirrors one function of ``rates``, ``stroke_map``, ``rk4
 line: it returns that function's values, computed by the function itself (so they are the kernel's
 bit for bit), and their directional derivatives along the tangents passed beside the inputs; the
 substep's two (``substep_tangent``, ``two_pieces_tangent``) take its values from the caller instead, which
-steps the car once for all eight directions of a Jacobian (each direction took the primal substep again
-before, about half a Jacobian's cost). Nothing
+steps the car once for all eight directions of a Jacobian. Nothing
 is approximated: branches take the branch the values take, the exact z map is differentiated in the
 form it is evaluated in (the Riccati addition formula's d/du = 4E/D², d/dx = 4E(1−u²)/D²), a split
 substep (``one_car.two_pieces``) is differentiated through the place of its split too. Where the
