@@ -11,8 +11,14 @@ Prints and writes the mean return, its change against the law's, the mean gap cl
 (R − R_passive)/(R_oracle − R_passive), and the planning cost per step (about 45 minutes here, most of it
 the sampled futures' rows).
 
-Run: ``.venv/bin/python benchmarks/mpc_horizon.py [--model v0|v1] [--out FILE.md]`` (README: ``--out
-docs/results/mpc_horizon.md``, then ``scripts/results.py splice``).
+``--policies`` adds rows for other controllers on the same episodes (a baseline name, a run folder, or a
+seed set: one row per training seed), so a learner can be set beside the planner it imitates; ``--no-mpc``
+leaves out the MPC rows (minutes instead of the better part of an hour).
+
+Run: ``.venv/bin/python benchmarks/mpc_horizon.py [--model v0|v1] [--policies NAME ...] [--no-mpc] [--out
+FILE.md]`` (README: ``--out docs/results/mpc_horizon.md``; the learners beside their experts: ``--no-mpc
+--policies runs/dagger_no_preview_seeds runs/dagger_no_preview16_seeds --out
+docs/results/students_vs_experts.md``; then ``scripts/results.py splice``).
 """
 
 from __future__ import annotations
@@ -29,6 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from agents.baselines import env_config_for, make_controller
 from agents.mpc import PreviewMPC
+from agents.multi_seed import member_dir, read_manifest
 from agents.oracle import default_cache_dir, scenario_config, solve_scenario
 from agents.rollout import run_episodes
 from agents.suite import ISO_PREFIX, load_suite
@@ -48,9 +55,26 @@ NO_PREVIEW = (
 )
 
 
+def _extra_policies(names: list[str], model: str) -> list[tuple[str, object]]:
+    """(row label, controller) for ``--policies``: a seed set gives one row per training seed."""
+    out = []
+    for name in names:
+        manifest = read_manifest(Path(name)) if Path(name).is_dir() else None
+        if manifest is None:
+            out.append((f"`{name}`", make_controller(name, model=model)))
+            continue
+        for seed in manifest["seeds"]:
+            run = member_dir(Path(name), int(seed))
+            out.append((f"`{run}`", make_controller(str(run), model=model)))
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--model", choices=("v0", "v1"), default="v0")
+    p.add_argument("--policies", nargs="*", default=[],
+                   help="more rows: baseline names, run folders or seed sets (one row per training seed)")
+    p.add_argument("--no-mpc", action="store_true", help="leave out the MPC rows")
     p.add_argument("--out", help="write the README table (Markdown) here")
     args = p.parse_args(argv)
     suite = load_suite(seeds=1)
@@ -83,10 +107,12 @@ def main(argv: list[str] | None = None) -> int:
 
     print(f"passive {np.mean(r_passive):.0f}, oracle {np.mean(r_oracle):.0f}")
     rows = [row("tuned hybrid law (no preview)", "–", r_hybrid, "–")]
-    for label, kwargs in NO_PREVIEW:
+    for label, policy in _extra_policies(args.policies, args.model):
+        rows.append(row(label, "–", returns(policy, cfg), "–"))
+    for label, kwargs in () if args.no_mpc else NO_PREVIEW:
         mpc = PreviewMPC(horizon=HOLD_HORIZON, **kwargs)
         rows.append(row(f"MPC, no preview: {label}", HOLD_HORIZON, returns(mpc, cfg), f"{mpc.ms_per_step:.1f} ms"))
-    for h in HORIZONS:
+    for h in () if args.no_mpc else HORIZONS:
         mpc = PreviewMPC(horizon=h)
         rows.append(row("preview MPC", f"{h} ({h / cfg['control_frequency']:.2f} s)", returns(mpc, cfg),
                         f"{mpc.ms_per_step:.1f} ms"))

@@ -288,14 +288,18 @@ def cmd_fit(args: argparse.Namespace) -> int:
             raise CLIError("--current-dependent fits the modified_bouc_wen model (eqs. 14–16), with or without its "
                            "friction branch (modified_bouc_wen_friction)")
         cf = identify.fit_current_dependent(records, seed=args.seed, free_n=args.free_n, global_stage=args.global_stage,
-                                            friction=args.model == "modified_bouc_wen_friction")
+                                            friction=args.model == "modified_bouc_wen_friction",
+                                            dependence=args.dependence or "affine")
         for name, e in cf.nrmse.items():
-            print(f"{args.model} (current-dependent) on {name}: NRMSE {e:.4f}")
+            print(f"{args.model} (current-dependent, {cf.dependence}) on {name}: NRMSE {e:.4f}")
         print(json.dumps(cf.params, indent=1))
         if args.out:
             Path(args.out).write_text(json.dumps(identify.fit_to_json(cf, data=args.data, seed=args.seed), indent=1))
         _report(outputs)
         return 0
+    if args.dependence is not None:
+        raise CLIError(f"--dependence {args.dependence}: the current dependence of a --current-dependent fit; "
+                       "this fit is at one current")
     if len(currents) > 1:
         ordered = sorted(currents, key=lambda c: (c is None, c or 0.0))
         shown = ", ".join("unknown" if c is None else f"{c:g} A" for c in ordered)
@@ -459,6 +463,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--current-dependent", action="store_true",
                    help="modified_bouc_wen only: α, c0, c1 affine in the coil current across the records")
+    p.add_argument("--dependence", choices=["affine", "table"],
+                   help="with --current-dependent: c0, c1, α (and f_s) affine in the current (default; eqs. 14–16, "
+                   "the form the car's damper takes), or tabulated at the records' currents, linear in between "
+                   "(predicts new motions better, refuses currents outside the fitted range)")
     p.add_argument("--free-n", action="store_true", help="fit the Bouc-Wen exponent n too (1–10; default n = 2, "
                    "the car's exact stroke map)")
     p.add_argument("--global", dest="global_stage", action="store_true",

@@ -5,7 +5,8 @@ the fourth (NRMSE on the held-out record), with n = 2 and with n free, and so do
 low-velocity friction branch (``modified_bouc_wen_friction``, n = 2); beside each, each record's own fit
 (the model fitted to that record alone: no prediction of it can do better, so it bounds the target from
 below). Then one current-dependent model (α, c0, c1 affine in the current; with the friction branch also
-its f_s) fitted to three motions at all five currents predicts the fourth motion at every current.
+its f_s; and with the friction branch those tabulated at the five currents, linear in between) fitted to
+three motions at all five currents predicts the fourth motion at every current.
 
     .venv/bin/python scripts/identify_generalisation.py --out docs/results/identify_generalisation.md
 """
@@ -40,8 +41,8 @@ def _records() -> tuple:
 
 def _task(spec: tuple) -> tuple:
     """One fit: ("own", model, current, record name, free_n) → its in-sample NRMSE; ("fold", model,
-    current, held-out motion, free_n) or ("dependent", MODEL or FRICTION, None, held-out motion, free_n) → (fitted-on
-    mean, predicted)."""
+    current, held-out motion, free_n) or ("dependent", model, None, held-out motion, free_n) → (fitted-on
+    mean, predicted); a dependent model is MODEL, FRICTION, or FRICTION + ":table" (tabulated in the current)."""
     kind, model, current, which, free_n, seed = spec
     records = _records()
     if kind == "own":
@@ -50,8 +51,9 @@ def _task(spec: tuple) -> tuple:
         at = [r for r in records if r.current == current]
         result = fit(model, [r for r in at if motion(r.name) != which], seed=seed, free_n=free_n)
         return spec, (float(np.mean(result.nrmse)), nrmse(result.model, [r for r in at if motion(r.name) == which])[0])
+    model, dependence = model.split(":") if ":" in model else (model, "affine")
     cf = fit_current_dependent([r for r in records if motion(r.name) != which], seed=seed, free_n=free_n,
-                               friction=model == FRICTION)
+                               friction=model == FRICTION, dependence=dependence)
     held = [nrmse(cf.model_at(r.current), [r])[0] for r in records if motion(r.name) == which]
     return spec, (float(np.mean(list(cf.nrmse.values()))), float(np.mean(held)))
 
@@ -74,7 +76,7 @@ def main() -> None:
     for model, free_n, c in rows:
         specs += [("own", model, c, r.name, free_n, args.seed) for r in records if r.current == c]
         specs += [("fold", model, c, m, free_n, args.seed) for m in motions]
-    dependent = [(MODEL, False), (MODEL, True), (FRICTION, False)]
+    dependent = [(MODEL, False), (MODEL, True), (FRICTION, False), (FRICTION + ":table", False)]
     specs += [("dependent", model, None, m, free_n, args.seed) for model, free_n in dependent for m in motions]
     with ProcessPoolExecutor(args.workers) as pool:
         done = dict(pool.map(_task, specs))
@@ -93,7 +95,8 @@ def main() -> None:
         row(f"{model}, {'n free' if free_n else 'n = 2'}", f"{c:g}", f"{own:.3f}",
             [done[("fold", model, c, m, free_n, args.seed)] for m in motions])
     for model, free_n in dependent:
-        row(f"current-dependent (affine){' + friction' if model == FRICTION else ''}, "
+        form = "tabulated at the five currents" if model.endswith(":table") else "affine"
+        row(f"current-dependent ({form}){' + friction' if model.startswith(FRICTION) else ''}, "
             f"{'n free' if free_n else 'n = 2'}", "all", "–",
             [done[("dependent", model, None, m, free_n, args.seed)] for m in motions])
     command = "scripts/identify_generalisation.py" + (f" --out {args.out}" if args.out else "")

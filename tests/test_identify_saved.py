@@ -1,6 +1,7 @@
 """A saved fit reloads exactly, predicts records it was not fitted on, and refuses what it cannot do."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -110,6 +111,40 @@ def test_a_current_dependent_friction_fit_reloads_predicts_and_stays_off_the_car
     # the CLI fits it by name; other models are refused a current-dependent fit
     assert cli.main(["fit", "--model", "bingham", "--current-dependent", "--data", *data]) == 2
     assert "friction branch (modified_bouc_wen_friction)" in capsys.readouterr().err
+
+
+
+def test_a_tabulated_current_dependence_refines_the_affine_fit_and_reloads(tmp_path, capsys):
+    """dependence="table": c0, c1, α, f_s held at each fitted current, linear in between, started from the
+    affine fit (a special case of it), so its cost is no higher; the JSON reloads it exactly; it neither
+    extrapolates nor drives the car."""
+    from mr_suspension_env.identify import mr_damper_params
+    from mr_suspension_env.identify.fitting import knot_key
+
+    data = [str(DATA_DIR / f"10mm1Hz{c}A.txt") for c in ("0", "0x5", "1")]
+    recs = [load_sine_test(d) for d in data]
+    kw = dict(seed=0, starts=1, max_nfev=8, friction=True)
+    affine = fit_current_dependent(recs, **kw)
+    table = fit_current_dependent(recs, **kw, dependence="table")
+    assert affine.dependence == "affine" and table.dependence == "table" and table.knots == (0.0, 0.5, 1.0)
+    assert sum(e**2 for e in table.nrmse.values()) <= sum(e**2 for e in affine.nrmse.values()) * (1 + 1e-9)
+    # at a knot the knot's values, between two knots the straight line through them
+    assert table.model_at(0.5).alpha == table.params[knot_key("alpha", 0.5)]
+    mid = 0.5 * (table.params[knot_key("c1", 0.5)] + table.params[knot_key("c1", 1.0)])
+    assert table.model_at(0.75).c1 == pytest.approx(mid, rel=1e-12)
+    with pytest.raises(ValueError, match=re.escape("1.2 A is outside the tabulated fit's currents 0–1 A")):
+        table.model_at(1.2)
+    j = json.loads(json.dumps(fit_to_json(table)))
+    assert j["dependence"] == "table" and knot_key("f_s", 0.5) in j["fitted"]
+    for r in recs:
+        assert predict(j, r).nrmse == pytest.approx(table.nrmse[r.name], rel=1e-12)
+    with pytest.raises(ValueError, match=re.escape("missing ['c0@0.5']")):
+        load_fit({**j, "params": {k: v for k, v in j["params"].items() if k != "c0@0.5"}})
+    with pytest.raises(ValueError, match="--dependence affine"):
+        mr_damper_params(j)
+    # the CLI: --dependence only with --current-dependent
+    assert cli.main(["fit", "--model", "bingham", "--dependence", "table", "--data", data[0]]) == 2
+    assert "--dependence table" in capsys.readouterr().err
 
 
 def test_predict_command_prints_nrmse_and_writes_the_prediction(one_fit, tmp_path, capsys):

@@ -181,34 +181,88 @@ def fit(name: str, records: list[Record], seed: int = 0, starts: int = 3, max_nf
 CURRENT_PARAMS = ("c0a", "c0b", "c1a", "c1b", "alpha_a", "alpha_b", "k0", "k1", "beta", "gamma", "f0")
 FRICTION_PARAMS = ("fs_a", "fs_b", "v_s")  # the friction branch's f_s affine in the current, v_s shared
 FRICTION = "modified_bouc_wen_friction"
+DEPENDENCES = ("affine", "table")
+# The parameters that depend on the current, each with its affine pair (value at 0 A, slope per A);
+# f_s only with the friction branch. A tabulated fit holds "<name>@<current>" for each knot instead.
+AFFINE = {"c0": ("c0a", "c0b"), "c1": ("c1a", "c1b"), "alpha": ("alpha_a", "alpha_b"), "f_s": ("fs_a", "fs_b")}
+SHARED = ("k0", "k1", "beta", "gamma", "f0")
+
+
+def knot_key(name: str, current: float) -> str:
+    """A tabulated fit's parameter ``name`` at the knot ``current`` (A): e.g. "alpha@0.25" (the current's
+    shortest exact form, so the knot reads back as the record's current)."""
+    return f"{name}@{float(current)!r}"
 
 
 @dataclass(frozen=True)
 class CurrentFit:
+    """One modified Bouc-Wen model over coil currents: c0, c1, α (and f_s with the friction branch) affine
+    in the current (``dependence`` "affine": eqs. 14–16) or tabulated at the fitted currents and linear in
+    between ("table"), the other parameters shared."""
+
     params: dict[str, float]
     nrmse: dict[str, float]  # record name → NRMSE
     currents: dict[str, float] = field(default_factory=dict)  # record name → coil current, A
 
     @property
     def model_name(self) -> str:
-        return FRICTION if "fs_a" in self.params else "modified_bouc_wen"
+        friction = any(k in ("fs_a", "fs_b", "v_s") or k.startswith("f_s@") for k in self.params)
+        return FRICTION if friction else "modified_bouc_wen"
+
+    @property
+    def knots(self) -> tuple[float, ...]:
+        """The coil currents (A) a tabulated fit holds its parameters at; () for an affine fit."""
+        return tuple(sorted(float(k.split("@", 1)[1]) for k in self.params if k.startswith("alpha@")))
+
+    @property
+    def dependence(self) -> str:
+        return "table" if self.knots else "affine"
+
+    def missing(self, model_name: str | None = None) -> list[str]:
+        """The parameters :meth:`model_at` needs that ``params`` lacks (for ``model_name``, default the
+        one the parameters imply)."""
+        friction = (model_name or self.model_name) == FRICTION
+        dependent = [k for k in AFFINE if k != "f_s" or friction]
+        if self.knots:
+            needs = [knot_key(k, c) for k in dependent for c in self.knots]
+        else:
+            needs = [key for k in dependent for key in AFFINE[k]]
+        needs += [*SHARED, *(("v_s",) if friction else ())]
+        return [k for k in needs if k not in self.params]
 
     def model_at(self, current: float):
         """The modified Bouc-Wen model (with its friction branch, if fitted) at a coil current (A); n is 2
-        unless the fit freed it."""
-        p = self.params
-        friction = {"f_s": p["fs_a"] + p["fs_b"] * current, "v_s": p["v_s"]} if "fs_a" in p else {}
-        return make_damper(self.model_name, c0=p["c0a"] + p["c0b"] * current, c1=p["c1a"] + p["c1b"] * current,
-                           alpha=p["alpha_a"] + p["alpha_b"] * current, k0=p["k0"], k1=p["k1"], beta=p["beta"],
-                           gamma=p["gamma"], f0=p["f0"], A=FIXED["A"], n=p.get("n", FIXED["n"]), **friction)
+        unless the fit freed it. A table does not extrapolate: a current outside its knots is refused."""
+        p, knots = self.params, self.knots
+        if knots:
+            if not knots[0] <= current <= knots[-1]:
+                raise ValueError(f"coil current {current:g} A is outside the tabulated fit's currents "
+                                 f"{knots[0]:g}–{knots[-1]:g} A (a table does not extrapolate)")
+
+            def at(name: str) -> float:
+                return float(np.interp(current, knots, [p[knot_key(name, c)] for c in knots]))
+        else:
+            def at(name: str) -> float:
+                return p[AFFINE[name][0]] + p[AFFINE[name][1]] * current
+        friction = {"f_s": at("f_s"), "v_s": p["v_s"]} if self.model_name == FRICTION else {}
+        return make_damper(self.model_name, c0=at("c0"), c1=at("c1"), alpha=at("alpha"), k0=p["k0"], k1=p["k1"],
+                           beta=p["beta"], gamma=p["gamma"], f0=p["f0"], A=FIXED["A"], n=p.get("n", FIXED["n"]),
+                           **friction)
 
 
 def fit_current_dependent(records: list[Record], seed: int = 0, starts: int = 2, max_nfev: int = 300,
-                          free_n: bool = False, global_stage: bool = False, friction: bool = False) -> CurrentFit:
+                          free_n: bool = False, global_stage: bool = False, friction: bool = False,
+                          dependence: str = "affine") -> CurrentFit:
     """One modified Bouc-Wen model for records at several coil currents: α, c0, c1 affine in the current
     (eqs. 14–16, the current standing in for the voltage), the other parameters shared (n too, when
     ``free_n``); records weighted by ``record_weights``. ``friction``: with the low-velocity friction
-    branch of ``modified_bouc_wen_friction``, f_s affine in the current, v_s shared."""
+    branch of ``modified_bouc_wen_friction``, f_s affine in the current, v_s shared.
+
+    ``dependence="table"``: the current-dependent parameters held at each current of the records (knots)
+    and linear in between, started from the affine fit (a special case of it); the shared ones as before.
+    A table fits the measured currents more closely but does not extrapolate beyond them."""
+    if dependence not in DEPENDENCES:
+        raise ValueError(f"dependence must be one of {', '.join(DEPENDENCES)}; got {dependence!r}")
     if any(r.current is None for r in records):
         raise ValueError("every record needs its coil current (shipped file names carry it)")
     if len({r.current for r in records}) < 2:
@@ -223,9 +277,26 @@ def fit_current_dependent(records: list[Record], seed: int = 0, starts: int = 2,
         slope = max((g_hi[key] - g_lo[key]) / span, 1e-3 * g_hi[key])
         g[name] = max(g_lo[key] - slope * lo.current, 1e-3 * g_hi[key])
         g[name[:-1] + "b"] = slope
-    f_scale = float(np.sqrt(np.mean(np.concatenate([r.force for r in records]) ** 2)))
     keys = CURRENT_PARAMS + (FRICTION_PARAMS if friction else ())
-    space = _Parameters({**{k: g[k] for k in keys}, **({"n": FIXED["n"]} if free_n else {})}, f_scale)
+    guess = {**{k: g[k] for k in keys}, **({"n": FIXED["n"]} if free_n else {})}
+    params = _solve_current_fit(records, guess, seed, starts, max_nfev, free_n, global_stage)
+    if dependence == "table":
+        affine = CurrentFit(params, {})
+        knots = sorted({float(r.current) for r in records})
+        table = {knot_key(k, c): float(getattr(affine.model_at(c), k))
+                 for k in AFFINE if k != "f_s" or friction for c in knots}
+        shared = {k: v for k, v in params.items() if k in (*SHARED, "v_s", "n")}
+        params = _solve_current_fit(records, {**table, **shared}, seed, starts, max_nfev, free_n, global_stage)
+    cf = CurrentFit(params, {})
+    return CurrentFit(cf.params, {r.name: nrmse(cf.model_at(r.current), [r])[0] for r in records},
+                      {r.name: float(r.current) for r in records})
+
+
+def _solve_current_fit(records: list[Record], guess: dict[str, float], seed: int, starts: int, max_nfev: int,
+                       free_n: bool, global_stage: bool) -> dict[str, float]:
+    """The least-squares parameters of a :class:`CurrentFit` over ``records``, started from ``guess``."""
+    f_scale = float(np.sqrt(np.mean(np.concatenate([r.force for r in records]) ** 2)))
+    space = _Parameters(guess, f_scale)
     weights = record_weights(records)
 
     def residual(theta):
@@ -239,6 +310,4 @@ def fit_current_dependent(records: list[Record], seed: int = 0, starts: int = 2,
             parts.append(w * (f - r.force))
         return _capped(np.concatenate(parts))
 
-    cf = CurrentFit(space.unpack(space.solve(residual, seed, starts, max_nfev, global_stage).x), {})
-    return CurrentFit(cf.params, {r.name: nrmse(cf.model_at(r.current), [r])[0] for r in records},
-                      {r.name: float(r.current) for r in records})
+    return space.unpack(space.solve(residual, seed, starts, max_nfev, global_stage).x)

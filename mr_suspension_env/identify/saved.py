@@ -30,7 +30,8 @@ def fit_to_json(fit: FitResult | CurrentFit, *, data: Sequence[str | Path] = (),
     exactly; a current-dependent one is rebuilt at a current by :func:`load_fit`."""
     common = {"format": FORMAT, "package_version": _version(), "data": [str(p) for p in data], "seed": seed}
     if isinstance(fit, CurrentFit):
-        return {**common, "model": fit.model_name, "current_dependent": True, "params": dict(fit.params),
+        return {**common, "model": fit.model_name, "current_dependent": True, "dependence": fit.dependence,
+                "params": dict(fit.params),
                 "fixed": {k: v for k, v in FIXED.items() if k not in fit.params}, "fitted": list(fit.params),
                 "nrmse": dict(fit.nrmse),
                 "records": list(fit.nrmse), "currents": sorted(set(fit.currents.values()))}
@@ -56,8 +57,7 @@ class SavedFit:
         if current is None:
             raise ValueError(f"{self.source}: a current-dependent fit needs the coil current (--current, or a "
                              "record whose file name carries it)")
-        keys = (*CURRENT_PARAMS, "n", *FRICTION_PARAMS)
-        return CurrentFit({k: self.params[k] for k in keys if k in self.params}, {}).model_at(float(current))
+        return CurrentFit(dict(self.params), {}).model_at(float(current))
 
 
 def load_fit(fit: str | Path | Mapping[str, Any], source: str | None = None) -> SavedFit:
@@ -76,12 +76,14 @@ def load_fit(fit: str | Path | Mapping[str, Any], source: str | None = None) -> 
         raise ValueError(f"{source}: 'params' must map parameter names to numbers")
     saved = SavedFit(str(name), {k: float(v) for k, v in params.items()}, bool(fit.get("current_dependent")), source)
     if saved.current_dependent:
-        needs = CURRENT_PARAMS + (FRICTION_PARAMS if name == FRICTION else ())
-        missing = [k for k in needs if k not in saved.params]
-        if name not in ("modified_bouc_wen", FRICTION) or missing:
+        cf = CurrentFit(saved.params, {})
+        missing = cf.missing(name)
+        if name not in ("modified_bouc_wen", FRICTION) or missing or cf.model_name != name:
             raise ValueError(f"{source}: a current-dependent fit is a modified_bouc_wen with {list(CURRENT_PARAMS)} "
-                             f"(and {list(FRICTION_PARAMS)} for {FRICTION}); missing {missing}")
-        saved.model(0.0)
+                             f"(and {list(FRICTION_PARAMS)} for {FRICTION}), or the same tabulated at its currents "
+                             f"('alpha@0.5', …); missing {missing}"
+                             + (f", and its parameters are a {cf.model_name}'s" if cf.model_name != name else ""))
+        saved.model(cf.knots[0] if cf.knots else 0.0)
     else:
         model = saved.model()  # unknown or missing fields fail here, naming them
         expected = {f.name for f in fields(model)}  # type: ignore[arg-type]
@@ -111,6 +113,9 @@ def mr_damper_params(fit: str | Path | Mapping[str, Any]) -> dict[str, float]:
         raise ValueError(f"{saved.source}: the car's damper needs a current-dependent fit (`mr-suspension fit "
                          "--model modified_bouc_wen --current-dependent`), this one holds one current")
     p = saved.params
+    if CurrentFit(p, {}).dependence != "affine":  # the kernel's c0, c1, α are affine in U (eqs. 25–27)
+        raise ValueError(f"{saved.source}: the car's damper takes c0, c1 and α affine in the current; this fit "
+                         "tabulates them — refit with --dependence affine for the car")
     if saved.model_name == FRICTION:  # the kernel's damper force is Table 1's form
         raise ValueError(f"{saved.source}: the car's damper has no friction branch; refit with --model "
                          "modified_bouc_wen --current-dependent for the car")
