@@ -462,7 +462,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force-unit", default="N", help="CSV force unit: N or kN (default N)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--current-dependent", action="store_true",
-                   help="modified_bouc_wen only: α, c0, c1 affine in the coil current across the records")
+                   help="modified_bouc_wen (or its friction variant) only: one model across the records' coil "
+                   "currents, α, c0, c1 (and f_s) depending on the current as --dependence says")
     p.add_argument("--dependence", choices=["affine", "table"],
                    help="with --current-dependent: c0, c1, α (and f_s) affine in the current (default; eqs. 14–16, "
                    "the form the car's damper takes), or tabulated at the records' currents, linear in between "

@@ -113,8 +113,7 @@ def test_a_current_dependent_friction_fit_reloads_predicts_and_stays_off_the_car
     assert "friction branch (modified_bouc_wen_friction)" in capsys.readouterr().err
 
 
-
-def test_a_tabulated_current_dependence_refines_the_affine_fit_and_reloads(tmp_path, capsys):
+def test_a_tabulated_current_dependence_refines_the_affine_fit_and_reloads(capsys):
     """dependence="table": c0, c1, α, f_s held at each fitted current, linear in between, started from the
     affine fit (a special case of it), so its cost is no higher; the JSON reloads it exactly; it neither
     extrapolates nor drives the car."""

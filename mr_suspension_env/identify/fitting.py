@@ -288,7 +288,7 @@ def fit_current_dependent(records: list[Record], seed: int = 0, starts: int = 2,
         shared = {k: v for k, v in params.items() if k in (*SHARED, "v_s", "n")}
         params = _solve_current_fit(records, {**table, **shared}, seed, starts, max_nfev, free_n, global_stage)
     cf = CurrentFit(params, {})
-    return CurrentFit(cf.params, {r.name: nrmse(cf.model_at(r.current), [r])[0] for r in records},
+    return CurrentFit(params, {r.name: nrmse(cf.model_at(r.current), [r])[0] for r in records},
                       {r.name: float(r.current) for r in records})
 
 
