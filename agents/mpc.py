@@ -45,6 +45,9 @@ from .oracle import OracleError, ReturnModel
 
 # the road ahead as it is; the present height held (no preview); sampled futures (no preview)
 ROAD_MODELS = ("preview", "hold", "scenarios")
+# how the futures are drawn: random windows of other roads, or the principal shapes of their increments
+FUTURES = ("sampled", "principal")
+COVARIANCE_WINDOWS = 512  # windows of other roads that estimate the increments' covariance ("principal")
 
 
 class RoadFutures:
@@ -54,9 +57,18 @@ class RoadFutures:
     increments added to the present height, and taken away again for a mirrored future (antithetic
     pairs: a Gaussian road's increments are symmetric, and the pairs' mean is the held road, so few
     futures already centre on the least-squares forecast). A stationary road's increments do not
-    depend on where they start, so these have the road's own statistics without its realisation."""
+    depend on where they start, so these have the road's own statistics without its realisation.
 
-    def __init__(self, road: Any, count: int, rng: np.random.Generator) -> None:
+    ``kind="principal"``: instead of random windows, the same futures every step, in mirrored pairs
+    ±√(K·λ_k)·φ_k about the present height, for the K = ⌈count/2⌉ leading eigenpairs (λ_k, φ_k) of the
+    covariance of the increments over the horizon (estimated once from ``COVARIANCE_WINDOWS`` windows of
+    those roads): the pairs' mean and covariance are those of the road's increments in the K leading
+    directions (a sigma-point set; on ISO 8608 roads 4 directions hold ~96 % of the variance over a
+    25-step horizon), without the sampling noise a few random windows carry from one plan to the next."""
+
+    def __init__(self, road: Any, count: int, rng: np.random.Generator, kind: str = "sampled") -> None:
+        if kind not in FUTURES:
+            raise OracleError(f"mpc futures must be one of {', '.join(FUTURES)}, got {kind!r}")
         iso = road
         if isinstance(road, CompositeRoad):  # a training road: ISO 8608 with a bump no forecast foresees
             parts = [p for p in road.parts if isinstance(p, (ISO8608Road, ISO8608BankRoad))]
@@ -64,7 +76,8 @@ class RoadFutures:
         if not isinstance(iso, (ISO8608Road, ISO8608BankRoad)):
             raise OracleError(f"mpc road 'scenarios' samples futures from an ISO 8608 road's statistics, not from "
                               f"{road!r}; give it ISO 8608 roads only (evaluate.py: --scenarios iso-B-10 …)")
-        self.road, self.rng, self.count = road, rng, count
+        self.road, self.rng, self.count, self.kind = road, rng, count, kind
+        self._shapes: tuple[tuple[int, float], np.ndarray] | None = None  # ((n, dt), the K scaled shapes)
         self.pairs = (count + 1) // 2
         self.roads: list[ISO8608Road] = []
         self.bank: ISO8608BankRoad | None = None
@@ -81,13 +94,29 @@ class RoadFutures:
         r = self.roads[k]
         return r.samples(self.rng.uniform(0.0, max(r.duration - (n - 1) * dt, 0.0)), dt, n)
 
+    def _principal(self, n: int, dt: float) -> np.ndarray:
+        """(K, n): √(K·λ_k)·φ_k for the K leading eigenpairs of the increments' covariance (computed once
+        per window length)."""
+        if self._shapes is None or self._shapes[0] != (n, dt):
+            x = np.stack([self._window(j % self.pairs, n, dt) for j in range(COVARIANCE_WINDOWS)])
+            x -= x[:, :1]
+            lam, phi = np.linalg.eigh(x.T @ x / COVARIANCE_WINDOWS)  # mean zero: the futures come in mirrored pairs
+            k = self.pairs
+            lead = np.clip(lam[::-1][:k], 0.0, None)
+            self._shapes = ((n, dt), np.sqrt(k * lead)[:, None] * phi[:, ::-1][:, :k].T)
+        return self._shapes[1]
+
     def sample(self, present: float, n: int, dt: float) -> np.ndarray:
         """(count, n) heights at dt intervals, each future from ``present``; rows 2j and 2j + 1 mirror
         each other about it."""
         out = np.empty((2 * self.pairs, n))
+        shapes = self._principal(n, dt) if self.kind == "principal" else None
         for k in range(self.pairs):
-            x = self._window(k, n, dt)
-            x -= x[0]
+            if shapes is None:
+                x = self._window(k, n, dt)
+                x -= x[0]
+            else:
+                x = shapes[k]
             out[2 * k] = present + x
             out[2 * k + 1] = present - x
         return out[: self.count]
@@ -98,14 +127,15 @@ class PreviewMPC:
     most ``maxiter`` L-BFGS-B iterations per plan, over the road ahead (``road="preview"``), the present
     road height held (``"hold"``: no preview) or ``scenarios`` sampled road futures (``"scenarios"``:
     no preview, re-planned every step, ``recourse`` as in the module's docstring, the futures drawn from
-    ``seed``). Call :meth:`begin_episodes` with the vector env (``rollout.run_episodes`` does) before
+    ``seed`` as random windows, or ``futures="principal"``: the road increments' leading shapes,
+    :class:`RoadFutures`). Call :meth:`begin_episodes` with the vector env (``rollout.run_episodes`` does) before
     :meth:`predict`."""
 
     damper = "mr"
     observation_config: Mapping[str, Any] = {}
 
     def __init__(self, horizon: int = 50, replan: int = 1, maxiter: int = 20, road: str = "preview",
-                 scenarios: int = 8, recourse: bool = False, seed: int = 0) -> None:
+                 scenarios: int = 8, recourse: bool = False, seed: int = 0, futures: str = "sampled") -> None:
         for name, value in (("horizon", horizon), ("replan", replan), ("maxiter", maxiter),
                             ("scenarios", scenarios)):
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
@@ -119,10 +149,15 @@ class PreviewMPC:
         if recourse and road != "scenarios":  # a tail per future needs futures
             raise OracleError(f"mpc recourse (a tail per road future, --mpc-tree) needs road 'scenarios', got road "
                               f"{road!r}")
+        if futures not in FUTURES:
+            raise OracleError(f"mpc futures must be one of {', '.join(FUTURES)}, got {futures!r}")
+        if futures != "sampled" and road != "scenarios":
+            raise OracleError(f"mpc futures {futures!r} shape the road futures of road 'scenarios', got road {road!r}")
         self.horizon, self.replan, self.maxiter, self.road = int(horizon), int(replan), int(maxiter), road
-        self.scenarios, self.recourse, self.seed = int(scenarios), bool(recourse), int(seed)
+        self.scenarios, self.recourse, self.seed, self.kind = int(scenarios), bool(recourse), int(seed), futures
         suffix = {"preview": "", "hold": "-hold",
-                  "scenarios": f"-scenarios{self.scenarios}" + ("-tree" if self.recourse else "")}[road]
+                  "scenarios": f"-scenarios{self.scenarios}" + ("-tree" if self.recourse else "")
+                  + ("-principal" if futures == "principal" else "")}[road]
         self.name = f"mpc-H{self.horizon}" + (f"-every{self.replan}" if self.replan > 1 else "") + suffix
         self._options = {"maxiter": self.maxiter, "ftol": 1e-10, "gtol": 1e-8}  # each plan's L-BFGS-B run
         self.venv = None
@@ -142,7 +177,7 @@ class PreviewMPC:
         """Sampled futures of car i's road over the horizon ``road`` (from its present height road[0])."""
         own = self.venv.batch.roads[i]
         if i not in self.futures or self.futures[i].road is not own:
-            self.futures[i] = RoadFutures(own, self.scenarios, self.rng)
+            self.futures[i] = RoadFutures(own, self.scenarios, self.rng, self.kind)
         return self.futures[i].sample(float(road[0]), road.size, 0.5 * self.venv.batch.h)
 
     def _ascend_futures(self, state: np.ndarray, futures: np.ndarray, x0: np.ndarray,

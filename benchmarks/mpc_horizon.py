@@ -13,12 +13,17 @@ the sampled futures' rows).
 
 ``--policies`` adds rows for other controllers on the same episodes (a baseline name, a run folder, or a
 seed set: one row per training seed), so a learner can be set beside the planner it imitates; ``--no-mpc``
-leaves out the MPC rows (minutes instead of the better part of an hour).
+leaves out the MPC rows (minutes instead of the better part of an hour); ``--planners`` adds no-preview
+planners over sampled futures with other settings, each ``futures=N[,horizon=H][,maxiter=M][,draw=D]``
+(how far the causal planner goes with more futures, a longer horizon, more iterations per plan, or its
+futures drawn as the road increments' principal shapes, ``draw=principal``, instead of random windows).
 
 Run: ``.venv/bin/python benchmarks/mpc_horizon.py [--model v0|v1] [--policies NAME ...] [--no-mpc] [--out
 FILE.md]`` (README: ``--out docs/results/mpc_horizon.md``; the learners beside their experts: ``--no-mpc
 --policies runs/dagger_no_preview_seeds runs/dagger_no_preview16_seeds --out
-docs/results/students_vs_experts.md``; then ``scripts/results.py splice``).
+docs/results/students_vs_experts.md``; the planner's reach: ``--no-mpc --planners futures=32
+futures=8,draw=principal futures=16,draw=principal --out docs/results/planner_reach.md``; then
+``scripts/results.py splice``).
 """
 
 from __future__ import annotations
@@ -34,7 +39,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from agents.baselines import env_config_for, make_controller
-from agents.mpc import PreviewMPC
+from agents.mpc import FUTURES, PreviewMPC
 from agents.multi_seed import member_dir, read_manifest
 from agents.oracle import default_cache_dir, scenario_config, solve_scenario
 from agents.rollout import run_episodes
@@ -69,12 +74,36 @@ def _extra_policies(names: list[str], model: str) -> list[tuple[str, object]]:
     return out
 
 
+PLANNER_KEYS = ("futures", "horizon", "maxiter")
+
+
+def planner_spec(text: str) -> dict[str, int | str]:
+    """``futures=N[,horizon=H][,maxiter=M][,draw=D]`` → those settings (horizon ``HOLD_HORIZON``, maxiter 20
+    and draw "sampled" by default); an unknown key or a bad value is an argparse error naming it."""
+    spec: dict[str, int | str] = {"horizon": HOLD_HORIZON, "maxiter": 20, "draw": "sampled"}
+    for part in text.split(","):
+        key, _, value = part.partition("=")
+        if key == "draw" and value in FUTURES:
+            spec[key] = value
+            continue
+        if key not in PLANNER_KEYS or not value.isdigit() or int(value) < 1:
+            raise argparse.ArgumentTypeError(f"{part!r} in {text!r}: give {', '.join(k + '=N' for k in PLANNER_KEYS)} "
+                                             f"with N a positive integer, or draw={'|'.join(FUTURES)}; e.g. "
+                                             "futures=32,horizon=40")
+        spec[key] = int(value)
+    if "futures" not in spec:
+        raise argparse.ArgumentTypeError(f"{text!r}: a planner needs futures=N")
+    return spec
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--model", choices=("v0", "v1"), default="v0")
     p.add_argument("--policies", nargs="*", default=[],
                    help="more rows: baseline names, run folders or seed sets (one row per training seed)")
     p.add_argument("--no-mpc", action="store_true", help="leave out the MPC rows")
+    p.add_argument("--planners", nargs="*", type=planner_spec, default=[], metavar="futures=N[,horizon=H][,maxiter=M]",
+                   help="more no-preview planners over N sampled road futures (one plan for all)")
     p.add_argument("--out", help="write the README table (Markdown) here")
     args = p.parse_args(argv)
     suite = load_suite(seeds=1)
@@ -112,6 +141,13 @@ def main(argv: list[str] | None = None) -> int:
     for label, kwargs in () if args.no_mpc else NO_PREVIEW:
         mpc = PreviewMPC(horizon=HOLD_HORIZON, **kwargs)
         rows.append(row(f"MPC, no preview: {label}", HOLD_HORIZON, returns(mpc, cfg), f"{mpc.ms_per_step:.1f} ms"))
+    for spec in args.planners:
+        mpc = PreviewMPC(horizon=spec["horizon"], maxiter=spec["maxiter"], road="scenarios", scenarios=spec["futures"],
+                         futures=spec["draw"])
+        drawn = "sampled" if spec["draw"] == "sampled" else "principal-shape"
+        label = (f"MPC, no preview: {spec['futures']} {drawn} road futures, one plan for all, "
+                 f"{spec['maxiter']} iterations a plan")
+        rows.append(row(label, spec["horizon"], returns(mpc, cfg), f"{mpc.ms_per_step:.1f} ms"))
     for h in () if args.no_mpc else HORIZONS:
         mpc = PreviewMPC(horizon=h)
         rows.append(row("preview MPC", f"{h} ({h / cfg['control_frequency']:.2f} s)", returns(mpc, cfg),

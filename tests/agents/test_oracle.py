@@ -243,6 +243,40 @@ def test_road_futures_start_at_the_present_height_with_the_roads_increment_stati
                     np.random.default_rng(0))
 
 
+def test_principal_road_futures_are_the_increments_leading_shapes_in_mirrored_pairs():
+    """futures="principal": ±√(K·λ_k)·φ_k about the present height for the K leading eigenpairs of the
+    increments' second moment, the same shapes at every step; their second moment is the covariance's
+    restriction to those K directions, and on an ISO 8608 road 4 of them hold nearly all its variance."""
+    from agents.mpc import COVARIANCE_WINDOWS, PreviewMPC, RoadFutures
+    from mr_suspension_env.roads import ISO8608Road
+
+    road = ISO8608Road(road_class="C", speed=20.0, duration=10.0, seed=3)
+    dt, n = 0.0025, 101
+    futures = RoadFutures(road, 8, np.random.default_rng(0), "principal")
+    x = futures.sample(0.01, n, dt)
+    assert x.shape == (8, n) and np.all(x[:, 0] == 0.01)
+    np.testing.assert_allclose(x[0::2] + x[1::2], 0.02, atol=1e-15)
+    np.testing.assert_array_equal(futures.sample(0.01, n, dt), x)  # no sampling noise from one plan to the next
+    np.testing.assert_allclose(futures.sample(-0.03, n, dt) + 0.03, x - 0.01, atol=1e-15)
+    # the covariance the shapes come from, estimated from the same windows of the other roads
+    again = RoadFutures(road, 8, np.random.default_rng(0))
+    w = np.stack([again._window(j % again.pairs, n, dt) for j in range(COVARIANCE_WINDOWS)])
+    w -= w[:, :1]
+    lam, phi = np.linalg.eigh(w.T @ w / COVARIANCE_WINDOWS)
+    lead = phi[:, -4:] * lam[-4:] @ phi[:, -4:].T
+    inc = x - 0.01
+    np.testing.assert_allclose(inc.T @ inc / 8, lead, atol=1e-12 * lam[-1])
+    assert lam[-4:].sum() / lam.sum() > 0.9
+    assert RoadFutures(road, 3, np.random.default_rng(0), "principal").sample(0.0, n, dt).shape == (3, n)
+    with pytest.raises(OracleError, match="futures must be one of sampled, principal, got 'sobol'"):
+        RoadFutures(road, 8, np.random.default_rng(0), "sobol")
+    with pytest.raises(OracleError, match="futures must be one of sampled, principal, got 'sobol'"):
+        PreviewMPC(horizon=5, road="scenarios", futures="sobol")
+    with pytest.raises(OracleError, match="futures 'principal' shape the road futures of road 'scenarios', got"):
+        PreviewMPC(horizon=5, road="hold", futures="principal")
+    assert PreviewMPC(horizon=5, road="scenarios", futures="principal").name == "mpc-H5-scenarios8-principal"
+
+
 def test_scenario_mpc_plans_over_sampled_futures_and_reduces_to_the_hold_mpc_on_the_held_road():
     from agents.mpc import PreviewMPC
     from agents.rollout import run_episodes
