@@ -27,7 +27,9 @@ them (``recourse=False``, the default: open loop under uncertainty, closed by th
 two-stage scenario tree (``recourse=True``): one first command for all futures (the one applied; it
 cannot depend on which future comes), then a tail of commands per future. The tree's tails each know
 their future, so it plans as if it will adapt perfectly and does worse than one plan for all
-(``benchmarks/mpc_horizon.py``).
+(``benchmarks/mpc_horizon.py``). ``futures="principal"`` draws the futures as the leading shapes of the
+road's increments instead of random windows (:class:`RoadFutures`): no sampling noise from one plan to
+the next, and with 8 of them the hedge beats 32 random ones.
 """
 
 from __future__ import annotations
@@ -102,8 +104,14 @@ class RoadFutures:
             x -= x[:, :1]
             lam, phi = np.linalg.eigh(x.T @ x / COVARIANCE_WINDOWS)  # mean zero: the futures come in mirrored pairs
             k = self.pairs
-            lead = np.clip(lam[::-1][:k], 0.0, None)
-            self._shapes = ((n, dt), np.sqrt(k * lead)[:, None] * phi[:, ::-1][:, :k].T)
+            # An increment's first sample is 0, so a short window (the horizon's last steps) has at most n − 1
+            # directions; the pairs then cycle over them, each direction's amplitude shared so it keeps its
+            # variance. With as many directions as pairs: one pair each, √(K·λ_k).
+            dirs = max(1, min(k, n - 1))
+            use = np.arange(k) % dirs
+            share = k / np.bincount(use, minlength=dirs)[use]
+            lead = np.clip(lam[::-1][:dirs], 0.0, None)[use]
+            self._shapes = ((n, dt), np.sqrt(share * lead)[:, None] * phi[:, ::-1][:, :dirs].T[use])
         return self._shapes[1]
 
     def sample(self, present: float, n: int, dt: float) -> np.ndarray:

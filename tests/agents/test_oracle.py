@@ -268,6 +268,15 @@ def test_principal_road_futures_are_the_increments_leading_shapes_in_mirrored_pa
     np.testing.assert_allclose(inc.T @ inc / 8, lead, atol=1e-12 * lam[-1])
     assert lam[-4:].sum() / lam.sum() > 0.9
     assert RoadFutures(road, 3, np.random.default_rng(0), "principal").sample(0.0, n, dt).shape == (3, n)
+    # a window shorter than the pairs (the horizon's last steps: 5 samples, 4 directions, 8 pairs): the pairs
+    # cycle over the directions and the second moment stays the covariance's
+    short = RoadFutures(road, 16, np.random.default_rng(0), "principal")
+    y = short.sample(0.0, 5, dt)
+    assert y.shape == (16, 5) and np.all(y[:, 0] == 0.0)
+    again = RoadFutures(road, 16, np.random.default_rng(0))  # the same windows, drawn afresh
+    w = np.stack([again._window(j % again.pairs, 5, dt) for j in range(COVARIANCE_WINDOWS)])
+    w -= w[:, :1]
+    np.testing.assert_allclose(y.T @ y / 16, w.T @ w / COVARIANCE_WINDOWS, atol=1e-12 * np.abs(w).max() ** 2)
     with pytest.raises(OracleError, match="futures must be one of sampled, principal, got 'sobol'"):
         RoadFutures(road, 8, np.random.default_rng(0), "sobol")
     with pytest.raises(OracleError, match="futures must be one of sampled, principal, got 'sobol'"):
