@@ -298,3 +298,8 @@ def test_the_no_preview_dagger_ablation_is_dagger_yml_with_the_hedging_expert():
     assert {k: v for k, v in ablation.items() if shipped.get(k) != v} == {
         "expert": {**shipped["expert"], "road": "scenarios", "scenarios": 8}}
     check_dagger(ablation, "dagger_no_preview_expert.yml")
+    principal = load_hyperparameters("dagger", ROOT / "configs/ablations/dagger_no_preview_principal.yml",
+                                     env_id="MRQuarterCar-v0")
+    assert {k: v for k, v in principal.items() if ablation.get(k) != v} == {
+        "expert": {**ablation["expert"], "futures": "principal"}}
+    check_dagger(principal, "dagger_no_preview_principal.yml")
