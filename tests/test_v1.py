@@ -25,15 +25,18 @@ def _make(version: str, **kwargs):
 
 def test_v0_is_frozen_bit_for_bit():
     # A fingerprint of one v0 episode, recorded before v1 existed (and before the kernel became a package):
-    # any change to v0's numbers, however small, fails here.
+    # any change to v0's model fails here. numba compiles the kernel for the host CPU, and its instruction
+    # selection moves the last bits: on an AMD EPYC (2026-12-23) the reward sum came out 1 ulp (2e-12) from the
+    # recording machine's with the same code, so the sum is held to 1e-13 relative (≈ 7e-10) rather than to
+    # the bit (a change of the model moves it by far more; the accuracy tests check the physics itself).
     env = _make("v0")
     obs, _ = env.reset(seed=5)
     rewards = []
     for k in range(200):
         obs, reward, *_ = env.step(np.array([(k % 7) / 3.0], np.float32))
         rewards.append(reward)
-    assert float(np.sum(rewards)) == -6728.618663831589
-    assert float(np.abs(obs).sum()) == 42.576927185058594
+    assert float(np.sum(rewards)) == pytest.approx(-6728.618663831589, rel=1e-13, abs=0.0)
+    assert float(np.abs(obs).sum()) == pytest.approx(42.576927185058594, rel=1e-6, abs=0.0)  # float32
     env.close()
 
 
