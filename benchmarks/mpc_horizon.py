@@ -102,8 +102,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--policies", nargs="*", default=[],
                    help="more rows: baseline names, run folders or seed sets (one row per training seed)")
     p.add_argument("--no-mpc", action="store_true", help="leave out the MPC rows")
-    p.add_argument("--planners", nargs="*", type=planner_spec, default=[], metavar="futures=N[,horizon=H][,maxiter=M]",
-                   help="more no-preview planners over N sampled road futures (one plan for all)")
+    p.add_argument("--planners", nargs="*", type=planner_spec, default=[],
+                   metavar="futures=N[,horizon=H][,maxiter=M][,draw=D]",
+                   help="more no-preview planners over N road futures (one plan for all), drawn as random windows "
+                        "(draw=sampled) or the road increments' principal shapes (draw=principal)")
     p.add_argument("--out", help="write the README table (Markdown) here")
     args = p.parse_args(argv)
     suite = load_suite(seeds=1)

@@ -109,12 +109,15 @@ def main() -> None:
     records = _records()
     motions = sorted({motion(r.name) for r in records})
     currents = sorted({r.current for r in records})
-    if args.per_current:
-        text = per_current(args, motions, currents, started)
-        if args.out:
-            args.out.write_text(text)
-        print(text)
-        return
+    text = per_current(args, motions, currents, started) if args.per_current else table(args, records, motions,
+                                                                                          currents, started)
+    if args.out:
+        args.out.write_text(text)
+    print(text)
+
+
+def table(args: argparse.Namespace, records: tuple, motions: list[str], currents: list[float], started: float) -> str:
+    """Every row of the main table: per-current fits, own fits and the current-dependent models."""
     rows = ([(MODEL, False, c) for c in currents] + [(MODEL, True, c) for c in currents if c in args.free_n_currents]
             + [(FRICTION, False, c) for c in currents])
     specs = []
@@ -148,9 +151,7 @@ def main() -> None:
             "prediction of that record can beat it). *Fitted on*: the fit's NRMSE on the records it was fitted "
             "to, mean over the four folds. *Predicted*: the NRMSE on the held-out motion (for the "
             "current-dependent model, the mean over its five currents).\n\n" + "\n".join(lines) + "\n")
-    if args.out:
-        args.out.write_text(text)
-    print(text)
+    return text
 
 
 if __name__ == "__main__":

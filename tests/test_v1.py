@@ -23,7 +23,7 @@ def _make(version: str, **kwargs):
         return gym.make(f"MRQuarterCar-{version}", **kwargs)
 
 
-def test_v0_is_frozen_bit_for_bit():
+def test_v0_is_frozen_to_its_fingerprint():
     # A fingerprint of one v0 episode, recorded before v1 existed (and before the kernel became a package):
     # any change to v0's model fails here. numba compiles the kernel for the host CPU, and its instruction
     # selection moves the last bits: on an AMD EPYC (2026-12-23) the reward sum came out 1 ulp (2e-12) from the
