@@ -79,7 +79,11 @@ class RoadFutures:
             raise OracleError(f"mpc road 'scenarios' samples futures from an ISO 8608 road's statistics, not from "
                               f"{road!r}; give it ISO 8608 roads only (evaluate.py: --scenarios iso-B-10 …)")
         self.road, self.rng, self.count, self.kind = road, rng, count, kind
-        self._shapes: tuple[tuple[int, float], np.ndarray] | None = None  # ((n, dt), the K scaled shapes)
+        # the increments' second moment over the longest window asked for so far ((n, dt), M), and the
+        # shapes of each window length from it: a shorter window's moment is its leading block (the same
+        # windows, cut short), so the horizon's last steps cost no new windows
+        self._moment: tuple[tuple[int, float], np.ndarray] | None = None
+        self._shapes: dict[tuple[int, float], np.ndarray] = {}
         self.pairs = (count + 1) // 2
         self.roads: list[ISO8608Road] = []
         self.bank: ISO8608BankRoad | None = None
@@ -97,22 +101,27 @@ class RoadFutures:
         return r.samples(self.rng.uniform(0.0, max(r.duration - (n - 1) * dt, 0.0)), dt, n)
 
     def _principal(self, n: int, dt: float) -> np.ndarray:
-        """(K, n): √(K·λ_k)·φ_k for the K leading eigenpairs of the increments' covariance (computed once
-        per window length)."""
-        if self._shapes is None or self._shapes[0] != (n, dt):
+        """(K, n): √(K·λ_k)·φ_k for the K leading eigenpairs of the increments' second moment over n
+        samples: the leading n × n block of the moment over the longest window (estimated once, from
+        ``COVARIANCE_WINDOWS`` windows; again only for a longer window or another dt)."""
+        if (n, dt) in self._shapes:
+            return self._shapes[n, dt]
+        if self._moment is None or self._moment[0][1] != dt or self._moment[0][0] < n:
             x = np.stack([self._window(j % self.pairs, n, dt) for j in range(COVARIANCE_WINDOWS)])
             x -= x[:, :1]
-            lam, phi = np.linalg.eigh(x.T @ x / COVARIANCE_WINDOWS)  # mean zero: the futures come in mirrored pairs
-            k = self.pairs
-            # An increment's first sample is 0, so a short window (the horizon's last steps) has at most n − 1
-            # directions; the pairs then cycle over them, each direction's amplitude shared so it keeps its
-            # variance. With as many directions as pairs: one pair each, √(K·λ_k).
-            dirs = max(1, min(k, n - 1))
-            use = np.arange(k) % dirs
-            share = k / np.bincount(use, minlength=dirs)[use]
-            lead = np.clip(lam[::-1][:dirs], 0.0, None)[use]
-            self._shapes = ((n, dt), np.sqrt(share * lead)[:, None] * phi[:, ::-1][:, :dirs].T[use])
-        return self._shapes[1]
+            self._moment = ((n, dt), x.T @ x / COVARIANCE_WINDOWS)  # mean zero: the futures come in mirrored pairs
+            self._shapes = {}
+        lam, phi = np.linalg.eigh(self._moment[1][:n, :n])
+        k = self.pairs
+        # An increment's first sample is 0, so a short window (the horizon's last steps) has at most n − 1
+        # directions; the pairs then cycle over them, each direction's amplitude shared so it keeps its
+        # variance. With as many directions as pairs: one pair each, √(K·λ_k).
+        dirs = max(1, min(k, n - 1))
+        use = np.arange(k) % dirs
+        share = k / np.bincount(use, minlength=dirs)[use]
+        lead = np.clip(lam[::-1][:dirs], 0.0, None)[use]
+        self._shapes[n, dt] = np.sqrt(share * lead)[:, None] * phi[:, ::-1][:, :dirs].T[use]
+        return self._shapes[n, dt]
 
     def sample(self, present: float, n: int, dt: float) -> np.ndarray:
         """(count, n) heights at dt intervals, each future from ``present``; rows 2j and 2j + 1 mirror

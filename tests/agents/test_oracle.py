@@ -262,7 +262,8 @@ def test_principal_road_futures_are_the_increments_leading_shapes_in_mirrored_pa
     again = RoadFutures(road, 8, np.random.default_rng(0))
     w = np.stack([again._window(j % again.pairs, n, dt) for j in range(COVARIANCE_WINDOWS)])
     w -= w[:, :1]
-    lam, phi = np.linalg.eigh(w.T @ w / COVARIANCE_WINDOWS)
+    moment = w.T @ w / COVARIANCE_WINDOWS
+    lam, phi = np.linalg.eigh(moment)
     lead = phi[:, -4:] * lam[-4:] @ phi[:, -4:].T
     inc = x - 0.01
     np.testing.assert_allclose(inc.T @ inc / 8, lead, atol=1e-12 * lam[-1])
@@ -277,6 +278,13 @@ def test_principal_road_futures_are_the_increments_leading_shapes_in_mirrored_pa
     w = np.stack([again._window(j % again.pairs, 5, dt) for j in range(COVARIANCE_WINDOWS)])
     w -= w[:, :1]
     np.testing.assert_allclose(y.T @ y / 16, w.T @ w / COVARIANCE_WINDOWS, atol=1e-12 * np.abs(w).max() ** 2)
+    # the horizon's last steps: a shorter window's shapes come from the leading block of the longer
+    # window's moment (the same windows cut short), with no new windows drawn
+    state = futures.rng.bit_generator.state
+    z = futures.sample(0.0, 6, dt)
+    assert futures.rng.bit_generator.state == state
+    lam6, phi6 = np.linalg.eigh(moment[:6, :6])
+    np.testing.assert_allclose(z.T @ z / 8, phi6[:, -4:] * lam6[-4:] @ phi6[:, -4:].T, atol=1e-12 * lam[-1])
     with pytest.raises(OracleError, match="futures must be one of sampled, principal, got 'sobol'"):
         RoadFutures(road, 8, np.random.default_rng(0), "sobol")
     with pytest.raises(OracleError, match="futures must be one of sampled, principal, got 'sobol'"):
