@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from mr_suspension_env.roads import BANK_POINTS, BANK_SPACING, CompositeRoad, ISO8608BankRoad, ISO8608Road
+from mr_suspension_env.threads import one_blas_thread
 
 from .oracle import OracleError, ReturnModel
 
@@ -111,7 +112,8 @@ class RoadFutures:
             x -= x[:, :1]
             self._moment = ((n, dt), x.T @ x / COVARIANCE_WINDOWS)  # mean zero: the futures come in mirrored pairs
             self._shapes = {}
-        lam, phi = np.linalg.eigh(self._moment[1][:n, :n])
+        with one_blas_thread():
+            lam, phi = np.linalg.eigh(self._moment[1][:n, :n])
         k = self.pairs
         # An increment's first sample is 0, so a short window (the horizon's last steps) has at most n − 1
         # directions; the pairs then cycle over them, each direction's amplitude shared so it keeps its

@@ -38,6 +38,7 @@ from mr_suspension_env.config import default_config, episode_steps, merge_config
 from mr_suspension_env.kernel.tangent import CHANNELS, N_CHANNELS, N_DIR, adjoint, rollout_jacobians
 from mr_suspension_env.quarter_car import MODELS
 from mr_suspension_env.simulate import SimulationDiverged
+from mr_suspension_env.threads import one_blas_thread
 
 # The column of ``tangent.rollout_jacobians``' channels each reward source reads.
 _CHANNEL = {name: i for i, name in enumerate(CHANNELS)}
@@ -144,8 +145,9 @@ class ReturnModel:
             r, g = objective(v)
             return -r / scale, -g / scale
 
-        return optimize.minimize(fun, x0, jac=True, method="L-BFGS-B", bounds=[(self.v_min, self.v_max)] * x0.size,
-                                 options=dict(options))
+        with one_blas_thread():  # L-BFGS-B's small updates: see mr_suspension_env.threads
+            return optimize.minimize(fun, x0, jac=True, method="L-BFGS-B",
+                                     bounds=[(self.v_min, self.v_max)] * x0.size, options=dict(options))
 
     def maximise(self, state: np.ndarray, road: np.ndarray, starts: Mapping[str, np.ndarray],
                  zi: np.ndarray | None = None, maxiter: int = 2000, tol: float = 1e-10) -> OptimumResult:

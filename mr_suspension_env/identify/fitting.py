@@ -10,6 +10,7 @@ import numpy as np
 from scipy.optimize import differential_evolution, least_squares
 
 from ..dampers import MODELS, make_damper
+from ..threads import one_blas_thread
 from .along_record import FITTABLE, FIXED, N_RANGE, SIGNED, model_force, nrmse
 from .records import Record
 
@@ -112,6 +113,10 @@ class _Parameters:
         for _ in range(1, starts):
             jitter = np.where(self.signed, 0.1, 1.0) * rng.normal(size=self.theta0.size)
             begins.append(np.clip(self.theta0 + jitter, self.lower + 1e-9, self.upper - 1e-9))
+        with one_blas_thread():  # small LAPACK calls on every iteration: see ..threads
+            return self._solve(residual, begins, seed, max_nfev, global_stage)
+
+    def _solve(self, residual, begins: list[np.ndarray], seed: int, max_nfev: int, global_stage: bool):
         if global_stage:
             lo = np.maximum(self.lower, self.theta0 - np.where(self.signed, 1.0, GLOBAL_SPAN))
             hi = np.minimum(self.upper, self.theta0 + np.where(self.signed, 1.0, GLOBAL_SPAN))
