@@ -11,6 +11,7 @@ from pathlib import Path
 from mr_suspension_env.quarter_car import MODELS
 
 from .evaluation import DEFAULT_SUITE, EvaluationError, evaluate
+from .mpc import FUTURES
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -35,6 +36,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    "over (default 8)")
     p.add_argument("--mpc-tree", action="store_true", help="with --mpc-road scenarios: a tail of commands per "
                    "future after one first command, instead of one plan for all")
+    p.add_argument("--mpc-futures", choices=FUTURES, default="sampled", help="with --mpc-road scenarios: the "
+                   "futures as random windows of other roads (default) or the road increments' principal shapes "
+                   "(row mpc-H<n>-scenarios<N>-principal)")
     p.add_argument("--oracle-cache", default="default", help="folder of the oracle's cached optima (policy "
                    "'oracle'; default $MR_SUSPENSION_CACHE/oracle or ~/.cache/mr-suspension-env/oracle); "
                    "'none': no cache")
@@ -72,7 +76,8 @@ def run(args: argparse.Namespace, command: str | None = None) -> int:
         if args.workers < 1:
             raise EvaluationError(f"--workers must be a positive integer, got {args.workers}")
         mpc = {"horizon": args.mpc_horizon, "replan": args.mpc_replan, "maxiter": args.mpc_maxiter,
-               "road": args.mpc_road, "scenarios": args.mpc_scenarios, "recourse": args.mpc_tree}
+               "road": args.mpc_road, "scenarios": args.mpc_scenarios, "recourse": args.mpc_tree,
+               "futures": args.mpc_futures}
         cache = None if args.oracle_cache.lower() == "none" else args.oracle_cache
         out = evaluate(args.policies, args.suite, args.seeds, args.out, args.scenarios, args.force, command,
                        progress=not args.no_progress, env_config=env_config, model=args.model, mpc=mpc,

@@ -381,3 +381,7 @@ def test_evaluate_with_oracle_and_mpc_reports_the_gap_closed(tmp_path):
                           "--suite", str(suite), "--out", str(tmp_path / "o2"), "--mpc-road", "scenarios",
                           "--mpc-scenarios", "0"], capture_output=True, text=True, timeout=600, cwd=ROOT)
     assert bad.returncode == 2 and "mpc scenarios must be a positive integer, got 0" in bad.stderr
+    bad = subprocess.run([sys.executable, str(ROOT / "evaluate.py"), "--no-progress", "--policies", "mpc",
+                          "--suite", str(suite), "--out", str(tmp_path / "o2"), "--mpc-futures", "principal"],
+                         capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert bad.returncode == 2 and "mpc futures 'principal' shape the road futures of road 'scenarios'" in bad.stderr
