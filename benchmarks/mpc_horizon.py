@@ -22,7 +22,7 @@ Run: ``.venv/bin/python benchmarks/mpc_horizon.py [--model v0|v1] [--policies NA
 FILE.md]`` (README: ``--out docs/results/mpc_horizon.md``; the learners beside their experts: ``--no-mpc
 --policies runs/dagger_no_preview_seeds runs/dagger_no_preview16_seeds --out
 docs/results/students_vs_experts.md``; the hedge with principal-shape futures: ``--no-mpc --planners
-futures=8,draw=principal --out docs/results/planner_reach.md``; then
+futures=8,draw=principal futures=16,draw=principal --out docs/results/planner_reach.md``; then
 ``scripts/results.py splice``).
 """
 

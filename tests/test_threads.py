@@ -11,14 +11,15 @@ def _blas_threads() -> list[int]:
 
 
 def test_one_blas_thread_limits_every_blas_inside_and_restores_the_counts_after(monkeypatch):
-    before = _blas_threads()
-    assert before, "numpy's BLAS is loaded"
-    with threads.one_blas_thread():
-        assert _blas_threads() == [1] * len(before)
-    assert _blas_threads() == before
-    monkeypatch.setattr(threads, "BLAS_THREADS", None)  # the benchmark's "before": BLAS left alone
-    with threads.one_blas_thread():
+    with ThreadpoolController().limit(limits=2, user_api="blas"):  # two outside, on any machine
+        before = _blas_threads()
+        assert before == [2] * len(before) and before, "numpy's BLAS is loaded"
+        with threads.one_blas_thread():
+            assert _blas_threads() == [1] * len(before)
         assert _blas_threads() == before
+        monkeypatch.setattr(threads, "BLAS_THREADS", None)  # the benchmark's "before": BLAS left alone
+        with threads.one_blas_thread():
+            assert _blas_threads() == before
 
 
 def test_the_mpc_and_the_fits_solve_on_one_blas_thread(monkeypatch):
