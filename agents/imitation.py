@@ -30,6 +30,7 @@ import numpy as np
 from mr_suspension_env.config import episode_steps, merge_config
 from mr_suspension_env.tasks import PREVIEW_STEPS, task_config
 
+from .sensor_history import RunningRMS, history_vec_env, run_running_rms
 from .training import (
     BEST_NORMALIZE,
     VALIDATION_SEED,
@@ -44,7 +45,7 @@ from .training import (
 # The keys of a DAgger config section (zoo style, as PPO's): the budget in env steps (n_timesteps, rounded
 # up to whole rounds of n_envs episodes), the network and its fit, the expert's settings.
 DAGGER_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "env_config", "eval_episodes", "policy_kwargs",
-               "expert", "epochs", "batch_size", "learning_rate", "eval_freq", "checkpoint_freq"}
+               "expert", "epochs", "batch_size", "learning_rate", "eval_freq", "checkpoint_freq", "running_rms"}
 DEFAULT_EXPERT = {"horizon": PREVIEW_STEPS, "replan": 1, "maxiter": 20}
 DATASET = "dagger_dataset.npz"  # every (observation, expert command) of the run, float32
 
@@ -76,13 +77,19 @@ def check_dagger(hp: Mapping[str, Any], source: str) -> None:
 
 
 class _Learner:
-    """The fitted policy behind ``predict`` (raw observations in, volts out), as ``policies.TrainedPolicy``."""
+    """The fitted policy behind ``predict`` (raw observations in, volts out), as ``policies.TrainedPolicy``:
+    with ``running_rms``, its features of the readings so far (cleared by :meth:`begin_episodes`)."""
 
-    def __init__(self, model, normalizer) -> None:
-        self.model, self.normalizer = model, normalizer
+    def __init__(self, model, normalizer, history: RunningRMS | None) -> None:
+        self.model, self.normalizer, self.history = model, normalizer, history
+
+    def begin_episodes(self, venv=None) -> None:
+        if self.history is not None:
+            self.history.reset()
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        return self.model.predict(self.normalizer.normalize_obs(observation), deterministic=True)
+        obs = observation if self.history is None else self.history(observation)
+        return self.model.predict(self.normalizer.normalize_obs(obs), deterministic=True)
 
 
 def _collect(setup: RunSetup, cfg: Mapping[str, Any], learner: _Learner | None, seed: int) -> tuple[np.ndarray, ...]:
@@ -91,14 +98,17 @@ def _collect(setup: RunSetup, cfg: Mapping[str, Any], learner: _Learner | None, 
     from .mpc import PreviewMPC
 
     venv = vector_env_class(setup.env_id)(setup.n_envs, config=dict(cfg))
+    history = run_running_rms(setup.hp, setup.hp.get("env_config"), setup.env_id)  # the dataset's inputs
     try:
         obs, _ = venv.reset(seed=seed)
         expert = PreviewMPC(**{**DEFAULT_EXPERT, **setup.hp.get("expert", {})})
         expert.begin_episodes(venv)
+        if learner is not None:
+            learner.begin_episodes(venv)
         xs, ys = [], []
         for _ in range(venv.max_episode_steps):
             label, _ = expert.predict(obs)
-            xs.append(obs.astype(np.float32))
+            xs.append(obs.astype(np.float32) if history is None else history(obs))
             ys.append(label.astype(np.float32))
             action = label if learner is None else learner.predict(obs)[0]
             obs, *_ = venv.step(np.reshape(action, venv.action_space.shape))
@@ -117,8 +127,11 @@ def _fit(setup: RunSetup, cfg: Mapping[str, Any], x: np.ndarray, y: np.ndarray, 
     from mr_suspension_env.sb3_vec_env import SB3VecEnv
 
     hp = setup.hp
-    env = VecNormalize(SB3VecEnv(vector_env_class(setup.env_id)(1, config=dict(cfg))), training=False,
-                       norm_reward=False)
+    venv = SB3VecEnv(vector_env_class(setup.env_id)(1, config=dict(cfg)))
+    history = run_running_rms(hp, hp.get("env_config"), setup.env_id)
+    if history is not None:  # the network's observation space: the readings and their features
+        venv = history_vec_env(venv, history)
+    env = VecNormalize(venv, training=False, norm_reward=False)
     env.obs_rms.mean, env.obs_rms.var = x.mean(0, dtype=np.float64), x.var(0, dtype=np.float64)
     env.obs_rms.count = len(x)
     model = PPO(hp.get("policy", "MlpPolicy"), env, seed=setup.seed * 1000 + k, device="cpu",
@@ -144,7 +157,7 @@ def _fit(setup: RunSetup, cfg: Mapping[str, Any], x: np.ndarray, y: np.ndarray, 
             loss_sum += float(loss.detach()) * len(b)
     policy.set_training_mode(False)
     env.close()
-    return _Learner(model, env), loss_sum / len(xt)
+    return _Learner(model, env, run_running_rms(hp, hp.get("env_config"), setup.env_id)), loss_sum / len(xt)
 
 
 def round_seed(seed: int, k: int) -> int:

@@ -18,6 +18,7 @@ from mr_suspension_env.vector_env import MRQuarterCarVectorEnv
 
 from .baselines import baseline_names, env_config_for, make_controller
 from .report import ORACLE
+from .sensor_history import run_running_rms
 from .suite import EvaluationError
 
 # A run's model files, best first: SB3 zips, or a residual search's numpy models (``agents.residual``).
@@ -33,7 +34,9 @@ class TrainedPolicy:
     .npz) with its VecNormalize observation statistics, behind the same ``predict`` as the baselines.
     A run trained with ``frame_stack: k`` acts on its last k normalised observations, stacked as SB3's ``VecFrameStack``
     stacks them (zeros before the first); :meth:`begin_episodes` (``rollout.run_episodes`` calls it)
-    clears the stack for new episodes, as does a change of batch size. A recurrent model (``recurrentppo``)
+    clears the stack for new episodes, as does a change of batch size. A run trained with ``running_rms``
+    gets its readings' running RMS (``sensor_history.RunningRMS``) beside them, its windows cleared the same
+    way. A recurrent model (``recurrentppo``)
     carries its LSTM state from one ``predict`` to the next the same way: cleared by :meth:`begin_episodes`
     or a change of batch size."""
 
@@ -58,15 +61,22 @@ class TrainedPolicy:
             self.model = _algo_class(algo).load(model_path, device="cpu")
         except Exception as exc:  # a corrupt zip raises many kinds of errors
             raise EvaluationError(f"{model_path}: cannot load the model ({type(exc).__name__}: {exc})") from None
-        self.frame_stack = int(info["hyperparameters"].get("frame_stack", 1))
+        hp = info["hyperparameters"]
+        self.frame_stack = int(hp.get("frame_stack", 1))
         self._stack: np.ndarray | None = None
         self.recurrent = algo in RECURRENT_ALGOS
         self._memory: tuple[Any, int] | None = None  # a recurrent model's LSTM state and its batch size
+        try:
+            self.history = run_running_rms(hp, hp.get("env_config"), info.get("env_id", "MRQuarterCar-v0"))
+        except (ValueError, KeyError) as exc:
+            raise EvaluationError(f"{info_path}: bad running_rms ({exc})") from None
+        width = observation_dim if self.history is None else self.history.width(observation_dim)
         shape = self.model.observation_space.shape
-        if shape != (observation_dim * self.frame_stack,):
+        if shape != (width * self.frame_stack,):
             stacked = f" × {self.frame_stack} stacked" if self.frame_stack > 1 else ""
+            rms = "" if self.history is None else f" with their running RMS over {self.history.taus} s"
             raise EvaluationError(f"{model_path}: trained for observations of shape {shape}, but the evaluation env "
-                                  f"gives ({observation_dim},){stacked}")
+                                  f"gives ({observation_dim},){rms}{stacked}")
         self.normalizer = None
         # the statistics the loaded model was validated with: best_model.zip's own where saved (runs since
         # 2026-12-14), else the final ones (an older run's best model then scores slightly off its record)
@@ -83,11 +93,16 @@ class TrainedPolicy:
         self.observation_config: dict[str, Any] = {}
 
     def begin_episodes(self, venv=None) -> None:
-        """New episodes start: the observation history (``frame_stack``, a recurrent model's state) is cleared."""
+        """New episodes start: the observation history (``frame_stack``, ``running_rms``, a recurrent model's
+        state) is cleared."""
         self._stack = None
         self._memory = None
+        if self.history is not None:
+            self.history.reset()
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        if self.history is not None:
+            observation = self.history(observation)
         obs = self.normalizer.normalize_obs(observation) if self.normalizer is not None else observation
         if self.frame_stack > 1:
             obs = np.asarray(obs, dtype=np.float32)

@@ -5,7 +5,8 @@ Hyperparameter files follow rl-baselines3-zoo: a YAML mapping keyed by env id (w
 algorithm's keyword arguments (schedules as ``lin_<value>``), and this project's keys ``n_envs``,
 ``normalize``, ``env_config`` (the env settings), ``eval_freq``, ``eval_episodes``, ``checkpoint_freq``,
 ``frame_stack`` (the policy sees its last k observations, SB3's ``VecFrameStack`` over the normalised ones;
-``policies.TrainedPolicy`` stacks them the same way when it acts).
+``policies.TrainedPolicy`` stacks them the same way when it acts), ``running_rms`` (each reading's running
+RMS over the last τ seconds as extra inputs, ``sensor_history``; the quarter-car tasks, not the residual search).
 """
 
 from __future__ import annotations
@@ -44,7 +45,7 @@ ENV_IDS = (*TASKS, *VEHICLE_TASKS)  # the tasks a config file may have a section
 ALGOS = ("ppo", "sac", "tqc", "crossq", "dagger", "residual", "recurrentppo")
 RECURRENT_ALGOS = ("recurrentppo",)
 PROJECT_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "env_config", "eval_freq", "eval_episodes",
-                "checkpoint_freq", "action_low", "frame_stack"}
+                "checkpoint_freq", "action_low", "frame_stack", "running_rms"}
 # Validation roads: training-sampler roads drawn with this seed. The evaluation suite uses independent
 # per-seed ISO 8608 profiles (a different generator), and tuning uses seed 7: the sets are disjoint.
 VALIDATION_SEED = 424242
@@ -149,6 +150,15 @@ def check_hyperparameters(algo: str, hp: Mapping[str, Any], source: str, env_id:
         raise ConfigError(f"{source}: n_timesteps is required")
     if "action_low" in hp and hp["action_low"] is not None and not hp["action_low"] < 0:
         raise ConfigError(f"{source}: action_low must be below the damper's 0 V, got {hp['action_low']!r}")
+    if hp.get("running_rms") is not None:
+        from .sensor_history import check_running_rms
+
+        if env_id in VEHICLE_TASKS:  # (the residual search has refused the key above)
+            raise ConfigError(f"{source}: running_rms is for the quarter-car tasks' SB3 and DAgger runs, not {env_id}")
+        try:
+            check_running_rms(hp["running_rms"], source)
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
     if "env_config" in hp:
         try:
             check_env_config(env_id, hp["env_config"])
@@ -418,16 +428,22 @@ def open_envs(setup: RunSetup, opened: list[Any]):
     from stable_baselines3.common.monitor import ResultsWriter
     from stable_baselines3.common.vec_env import VecFrameStack, VecMonitor, VecNormalize
 
+    from .sensor_history import history_vec_env, run_running_rms
+
     hp, run = setup.hp, setup.run
     env_config, action_low = hp.get("env_config", {}), hp.get("action_low")
     train_env = VecMonitor(_make_vec(setup.n_envs, env_config, action_low=action_low, env_id=setup.env_id))
     opened.append(train_env)
+    history = run_running_rms(hp, env_config, setup.env_id)
     # append to the monitor file on resume: the episodes before the interruption stay in it
     fresh_monitor = not setup.resume or not (run / "monitor.csv").exists()
     train_env.results_writer = ResultsWriter(str(run / "monitor.csv"), header={"t_start": train_env.t_start},
                                              override_existing=fresh_monitor)
     eval_env = VecMonitor(_make_vec(setup.eval_episodes, env_config, VALIDATION_SEED, action_low, setup.env_id))
     opened.append(eval_env)
+    if history is not None:  # under the normalisation: it sees the features as the policy will
+        train_env = history_vec_env(train_env, history)
+        eval_env = history_vec_env(eval_env, run_running_rms(hp, env_config, setup.env_id))
     normalize, normalize_kwargs = setup.normalize
     if normalize:
         if setup.resume and (run / CHECKPOINT_NORMALIZE).exists():
