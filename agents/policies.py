@@ -36,9 +36,8 @@ class TrainedPolicy:
     stacks them (zeros before the first); :meth:`begin_episodes` (``rollout.run_episodes`` calls it)
     clears the stack for new episodes, as does a change of batch size. A run trained with ``running_rms``
     gets its readings' running RMS (``sensor_history.RunningRMS``) beside them, its windows cleared the same
-    way. A recurrent model (``recurrentppo``)
-    carries its LSTM state from one ``predict`` to the next the same way: cleared by :meth:`begin_episodes`
-    or a change of batch size."""
+    way. A recurrent model (``recurrentppo``) carries its LSTM state from one ``predict`` to the next the
+    same way: cleared by :meth:`begin_episodes` or a change of batch size."""
 
     damper = "mr"
 

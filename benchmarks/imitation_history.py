@@ -9,9 +9,13 @@ seed but one, and reports the mean squared error against the expert's commands o
 episodes (and as a share of those commands' variance). If the sensors' past held what the expert reads
 from the car's full state (the damper's z, the road), the held-out error would fall with k.
 
+``--running-rms τ ...`` adds a row per τ: the present reading with each reading's running RMS over the last
+τ seconds (``running_rms: [τ]`` of a run config, ``agents.sensor_history``), the road's roughness as the car
+feels it, which the expert's road futures know (their class and speed) and one step's readings do not tell.
+
 Run: ``.venv/bin/python benchmarks/imitation_history.py [--runs runs/dagger_no_preview_seeds] [--history 1 4 8]
-[--out FILE.md]`` (README: ``--out docs/results/imitation_history.md``, then ``scripts/results.py splice``;
-about 10 min here on one core).
+[--running-rms 1 3] [--out FILE.md]`` (README: ``--out docs/results/imitation_history.md``, then
+``scripts/results.py splice``; about 10 min here on one core).
 """
 
 from __future__ import annotations
@@ -50,6 +54,15 @@ def stacked(obs: np.ndarray, k: int) -> np.ndarray:
     return np.concatenate([padded[:, j:j + t] for j in range(k)], axis=-1).reshape(e * t, k * d)
 
 
+def with_running_rms(obs: np.ndarray, tau: float, dt: float = 0.01) -> np.ndarray:
+    """(E, T, D) → (E·T, 2·D): each step's readings and their running RMS features over τ, as a run with
+    ``running_rms: [τ]`` computes them along each episode."""
+    from agents.sensor_history import RunningRMS
+
+    rms = RunningRMS([tau], dt)
+    return np.stack([rms(obs[:, t]) for t in range(obs.shape[1])], axis=1).reshape(-1, 2 * obs.shape[2])
+
+
 def fit_and_score(x: np.ndarray, y: np.ndarray, x_test: np.ndarray, y_test: np.ndarray, epochs: int,
                   seed: int) -> tuple[float, float]:
     """Train and held-out MSE (V², the command clipped to the damper's 0–2 V as the policy's is)."""
@@ -84,6 +97,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--runs", default="runs/dagger_no_preview_seeds", help="a DAgger seed set (train.py --seeds)")
     parser.add_argument("--history", type=int, nargs="+", default=[1, 4, 8], help="observations the network sees")
+    parser.add_argument("--running-rms", type=float, nargs="*", default=[], metavar="TAU",
+                        help="also rows with the present reading and its running RMS over TAU seconds")
     parser.add_argument("--held-out", type=int, default=None, help="the seed whose episodes are held out (its last)")
     parser.add_argument("--epochs", type=int, default=30)
     parser.add_argument("--out", help="write the table here (markdown)")
@@ -98,17 +113,22 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--held-out {held}: must be one of the set's seeds {seeds}, and the set needs two or more")
     if any(k < 1 for k in args.history):
         parser.error(f"--history {args.history}: each must be ≥ 1")
+    if not all(np.isfinite(t) and t > 0 for t in args.running_rms):
+        parser.error(f"--running-rms {args.running_rms}: each must be a positive number of seconds")
     data = {s: episodes(member_dir(root, s)) for s in seeds}
     train = [data[s] for s in seeds if s != held]
     rows = []
-    for k in args.history:
-        x = np.concatenate([stacked(o, k) for o, _ in train])
-        y = np.concatenate([c.reshape(-1) for _, c in train])
-        mse_train, mse_test = fit_and_score(x, y, stacked(data[held][0], k), data[held][1].reshape(-1),
-                                            args.epochs, seed=k)
-        print(f"history {k}: train MSE {mse_train:.4f} V², held-out {mse_test:.4f} V²", flush=True)
+    y = np.concatenate([c.reshape(-1) for _, c in train])
+    inputs = [(f"{k} ({6 * k} inputs)", lambda o, k=k: stacked(o, k), k) for k in args.history]
+    inputs += [(f"1 + running RMS over {t:g} s (12 inputs)", lambda o, t=t: with_running_rms(o, t), 100 + i)
+               for i, t in enumerate(args.running_rms)]
+    for label, features, fit_seed in inputs:
+        x = np.concatenate([features(o) for o, _ in train])
+        mse_train, mse_test = fit_and_score(x, y, features(data[held][0]), data[held][1].reshape(-1),
+                                            args.epochs, seed=fit_seed)
+        print(f"{label}: train MSE {mse_train:.4f} V², held-out {mse_test:.4f} V²", flush=True)
         share = mse_test / float(np.var(data[held][1]))
-        rows.append(f"| {k} ({6 * k} inputs) | {len(x)} | {mse_train:.4f} | **{mse_test:.4f}** | {100 * share:.1f} % |")
+        rows.append(f"| {label} | {len(x)} | {mse_train:.4f} | **{mse_test:.4f}** | {100 * share:.1f} % |")
     if args.out:
         cmd = "benchmarks/imitation_history.py " + " ".join(shlex.quote(a) for a in (argv or sys.argv[1:]))
         Path(args.out).write_text(

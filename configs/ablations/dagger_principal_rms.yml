@@ -2,7 +2,7 @@
 # sensor's running RMS over the last 3 s (running_rms, agents/sensor_history.py): the road's roughness as the car
 # feels it, which the expert knows (its futures are the road class's and speed's) and one step's readings do not
 # tell. Offline, on the principal runs' 320 000 labels (seeds 0–3 fitted, seed 4 held out), it brings the held-out
-# error from 18.0 % to 12.2 % of the expert's commands' variance (τ = 1 s: 12.6 %; 0.3, 1 and 3 s together: 12.3 %).
+# error from 18.0 % to 12.1 % of the expert's commands' variance (τ = 1 s: 12.5 %; docs/results/imitation_rms.md).
 # `python train.py --algo dagger --env-id MRQuarterCar-v0 --config configs/ablations/dagger_principal_rms.yml --seeds 0 1 2 3 4 --run-dir runs/dagger_principal_rms_seeds`
 default:
   policy: MlpPolicy
