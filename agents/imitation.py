@@ -157,7 +157,7 @@ def _fit(setup: RunSetup, cfg: Mapping[str, Any], x: np.ndarray, y: np.ndarray, 
             loss_sum += float(loss.detach()) * len(b)
     policy.set_training_mode(False)
     env.close()
-    return _Learner(model, env, run_running_rms(hp, hp.get("env_config"), setup.env_id)), loss_sum / len(xt)
+    return _Learner(model, env, history), loss_sum / len(xt)  # the wrapper never stepped: its windows are fresh
 
 
 def round_seed(seed: int, k: int) -> int:
