@@ -6,6 +6,7 @@ Layout: ``<set>/seeds.json`` (algo, seeds, config) and ``<set>/seed_<s>/`` (what
 
 from __future__ import annotations
 
+import functools
 import json
 import multiprocessing
 from collections.abc import Callable, Sequence
@@ -38,6 +39,16 @@ def read_manifest(set_dir: Path) -> dict[str, Any] | None:
 
 def _train_one(kwargs: dict[str, Any]) -> dict[str, Any]:
     return train(**kwargs)
+
+
+def _prefixed(log: Callable[[str], None], seed: int, line: str) -> None:
+    log(f"seed {seed}: {line}")
+
+
+def seed_line(seed: int, line: str) -> None:
+    """A seed's progress line (a validation), printed at once: a ``--workers K`` process shares the
+    parent's stdout, and a buffered line would show only when the seed ends."""
+    print(f"seed {seed}: {line}", flush=True)
 
 
 def train_seeds(
@@ -80,7 +91,10 @@ def train_seeds(
                 "config_file": str(config_path) if config_path else None}
     (root / MANIFEST).write_text(json.dumps(manifest, indent=2))
     jobs = [dict(algo=algo, config_path=config_path, timesteps=timesteps, seed=s, n_envs=n_envs,
-                 run_dir=member_dir(root, s), force=force, progress_bar=False, env_id=env_id) for s in seeds]
+                 run_dir=member_dir(root, s), force=force, progress_bar=False, env_id=env_id,
+                 # each validation as a line: through ``log`` in this process, printed by a worker process
+                 log=functools.partial(_prefixed, log, s) if workers == 1 else functools.partial(seed_line, s))
+            for s in seeds]
     results: dict[int, dict[str, Any]] = {}
     errors: dict[int, str] = {}
 

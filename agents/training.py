@@ -484,6 +484,17 @@ def write_record(setup: RunSetup) -> None:
     (setup.run / "run_info.json").write_text(json.dumps(record, indent=2))
 
 
+def _logged(after_eval: Callable[[int, float], bool] | None,
+            log: Callable[[str], None]) -> Callable[[int, float], bool]:
+    """``after_eval`` that first logs the validation (an SB3 run's progress line, as DAgger's rounds)."""
+
+    def hook(steps: int, value: float) -> bool:
+        log(f"{steps} steps: validation return {value:.1f}")
+        return True if after_eval is None else after_eval(steps, value)
+
+    return hook
+
+
 def make_eval_callback(setup: RunSetup, eval_env, after_eval: Callable[[int, float], bool] | None):
     """The validation callback (best_model.zip, evaluations.npz); on resume it carries the history and
     the best return so far. ``after_eval`` may stop training after a validation by returning False."""
@@ -644,6 +655,7 @@ def train(
     hyperparameters: Mapping[str, Any] | None = None,
     after_eval: Callable[[int, float], bool] | None = None,
     env_id: str = ENV_ID,
+    log: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Train (or resume) one agent; returns the run summary also written to ``run_info.json``.
 
@@ -652,7 +664,9 @@ def train(
     them) replace the config file; ``after_eval(num_timesteps, mean_validation_return)`` runs after
     every validation and stops training by returning False (the sweep's pruning); the summary then
     says ``"stopped_early": true``. ``env_id``: the task (its section of the config file); a resumed
-    run keeps its own.
+    run keeps its own. ``log``: where a line goes after each validation (a DAgger round, a residual
+    generation, an SB3 evaluation); without it DAgger and residual runs print theirs with the progress
+    bar or ``verbose``, SB3 runs show the bar.
     """
     import torch
 
@@ -665,7 +679,7 @@ def train(
 
         try:
             summary = (run_dagger if algo == "dagger" else run_residual)(
-                setup, log=print if progress_bar or verbose else None)
+                setup, log=log or (print if progress_bar or verbose else None))
         except BaseException:
             if not setup.resume and not any((setup.run / n).exists() for n in ("best_model.zip", "best_model.npz")):
                 shutil.rmtree(setup.run, ignore_errors=True)  # nothing trained yet: leave no folder behind
@@ -680,7 +694,7 @@ def train(
     try:
         train_env, eval_env = open_envs(setup, opened)
         model = build_model(setup, train_env, verbose)
-        eval_cb = make_eval_callback(setup, eval_env, after_eval)
+        eval_cb = make_eval_callback(setup, eval_env, after_eval if log is None else _logged(after_eval, log))
         started = True
         start = time.perf_counter()
         interrupted = learn(setup, model, eval_cb, progress_bar)

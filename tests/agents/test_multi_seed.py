@@ -21,6 +21,7 @@ MRQuarterCar-v0:
   n_steps: 64
   batch_size: 64
   eval_episodes: 2
+  eval_freq: 128
   policy_kwargs: {net_arch: [16]}
 """
 
@@ -43,6 +44,11 @@ def seed_set(tmp_path_factory):
 def test_each_seed_trains_in_its_own_folder(seed_set):
     tmp, res = seed_set
     assert "2 of 2 seeds trained" in res.stdout
+    # each validation of each worker's seed as it happens (the lines of one seed in order, before its summary)
+    for seed in (3, 5):
+        lines = [line for line in res.stdout.splitlines() if line.startswith(f"seed {seed}: ")]
+        assert [line.split(": ")[1] for line in lines[:2]] == ["128 steps", "256 steps"], res.stdout
+        assert "validation return" in lines[0] and "best validation return" in lines[-1]
     manifest = json.loads((tmp / "set" / "seeds.json").read_text())
     assert manifest["algo"] == "ppo" and manifest["seeds"] == [3, 5]
     for seed in (3, 5):

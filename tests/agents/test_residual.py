@@ -107,6 +107,17 @@ def test_ctrl_c_ends_the_search_after_the_generation_under_way_and_keeps_its_bes
     assert (run / "best_model.npz").exists() and (run / "final_model.npz").exists()
 
 
+def test_a_seed_sets_generations_are_logged_with_their_seed(tmp_path):
+    from agents.multi_seed import train_seeds
+
+    (tmp_path / "r.yml").write_text(yaml.safe_dump({"MRQuarterCar-v0": TINY}))
+    lines = []
+    s = train_seeds("residual", [4], config_path=tmp_path / "r.yml", set_dir=tmp_path / "set", log=lines.append)
+    assert not s["errors"]
+    assert lines[0].startswith("seed 4: residual generation 2/3: validation return")  # every 2nd (1200 steps)
+    assert lines[-1].startswith("seed 4: ") and "best validation return" in lines[-1]
+
+
 def test_ctrl_c_in_a_seed_set_starts_no_further_seed(tmp_path, ctrl_c_on_first_call):
     import agents.imitation as imitation
     from agents.multi_seed import train_seeds
