@@ -11,7 +11,7 @@ from pathlib import Path
 from mr_suspension_env.quarter_car import MODELS
 
 from .evaluation import DEFAULT_SUITE, EvaluationError, evaluate
-from .mpc import FUTURES
+from .road_futures import FUTURES
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -231,10 +231,10 @@ def mpc_commands(cfg: Mapping[str, Any], road: Any) -> np.ndarray:
     return run_episodes(PreviewMPC(), cfg, 1, 0, roads=[road], record=("voltage",))[1]["voltage"][0]
 
 
-def _code_hash() -> str:
-    """Hash of what an optimum depends on besides its key: the physics (the kernel, the car, its damper
-    and data, the roads, the env's reward and config), this module and the MPC and tuned laws it starts
-    from. A cached optimum is stale when any of them changes; a change elsewhere (a CLI) keeps it."""
+def hashed_files() -> list[Path]:
+    """What an optimum depends on besides its key: the physics (the kernel, the car, its damper and data,
+    the roads, the env's reward and config), this module and the MPC and tuned laws it starts from (not
+    the no-preview MPC's road futures, ``road_futures.py``, which it never uses)."""
     import mr_suspension_env
 
     from .baselines import BASELINES_FILE
@@ -244,8 +244,14 @@ def _code_hash() -> str:
     files = [*root.glob("kernel/*.py"), *root.glob("dampers/*.py"), *root.glob("data/*.json")]
     files += [root / f"{m}.py" for m in ("batch", "roads", "config", "quarter_car", "params", "contract", "metrics")]
     files += [here / "oracle.py", here / "mpc.py", here / "baselines.py", Path(BASELINES_FILE)]
+    return sorted(f for f in files if f.is_file())
+
+
+def _code_hash() -> str:
+    """Hash of :func:`hashed_files`: a cached optimum is stale when any of them changes; a change
+    elsewhere (a CLI, the road futures) keeps it."""
     h = hashlib.sha256()
-    for path in sorted(f for f in files if f.is_file()):
+    for path in hashed_files():
         h.update(path.read_bytes())
     return h.hexdigest()[:16]
 

@@ -216,7 +216,7 @@ def test_mpc_plans_over_the_road_ahead_or_the_present_height_held(road_model):
 def test_road_futures_start_at_the_present_height_with_the_roads_increment_statistics(kind):
     from scipy.integrate import trapezoid
 
-    from agents.mpc import RoadFutures
+    from agents.road_futures import RoadFutures
     from mr_suspension_env.roads import ISO8608_BAND, ISO8608Road, RoadSampler
 
     road = ISO8608Road(road_class="C", speed=20.0, duration=10.0, seed=3)
@@ -247,7 +247,8 @@ def test_principal_road_futures_are_the_increments_leading_shapes_in_mirrored_pa
     """futures="principal": ±√(K·λ_k)·φ_k about the present height for the K leading eigenpairs of the
     increments' second moment, the same shapes at every step; their second moment is the covariance's
     restriction to those K directions, and on an ISO 8608 road 4 of them hold nearly all its variance."""
-    from agents.mpc import COVARIANCE_WINDOWS, PreviewMPC, RoadFutures
+    from agents.mpc import PreviewMPC
+    from agents.road_futures import COVARIANCE_WINDOWS, RoadFutures
     from mr_suspension_env.roads import ISO8608Road
 
     road = ISO8608Road(road_class="C", speed=20.0, duration=10.0, seed=3)
@@ -385,3 +386,12 @@ def test_evaluate_with_oracle_and_mpc_reports_the_gap_closed(tmp_path):
                           "--suite", str(suite), "--out", str(tmp_path / "o2"), "--mpc-futures", "principal"],
                          capture_output=True, text=True, timeout=600, cwd=ROOT)
     assert bad.returncode == 2 and "mpc futures 'principal' shape the road futures of road 'scenarios'" in bad.stderr
+
+
+def test_the_cache_hashes_the_physics_and_the_planner_it_starts_from_not_the_road_futures():
+    from agents.oracle import hashed_files
+
+    names = {(f.parent.name, f.name) for f in hashed_files()}
+    need = {("kernel", "one_car.py"), ("agents", "mpc.py"), ("agents", "oracle.py"), ("configs", "baselines.yml")}
+    assert need <= names
+    assert ("agents", "road_futures.py") not in names and ("agents", "evaluate_cli.py") not in names
