@@ -18,3 +18,6 @@ default:
     net_arch: {pi: [256, 256], vf: [64]}
   env_config: {}
 MRQuarterCar-v0: {}
+# v1's car (tire lift-off, stops, pre-roll start), the same settings: `--env-id MRQuarterCar-v1 --run-dir
+# runs/dagger_principal_v1_seeds`
+MRQuarterCar-v1: {}
