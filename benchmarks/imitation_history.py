@@ -119,8 +119,9 @@ def main(argv: list[str] | None = None) -> int:
     train = [data[s] for s in seeds if s != held]
     rows = []
     y = np.concatenate([c.reshape(-1) for _, c in train])
-    inputs = [(f"{k} ({6 * k} inputs)", lambda o, k=k: stacked(o, k), k) for k in args.history]
-    inputs += [(f"1 + running RMS over {t:g} s (12 inputs)", lambda o, t=t: with_running_rms(o, t), 100 + i)
+    d = data[held][0].shape[2]  # readings per observation (the labels' inputs read from the data, not assumed)
+    inputs = [(f"{k} ({d * k} inputs)", lambda o, k=k: stacked(o, k), k) for k in args.history]
+    inputs += [(f"1 + running RMS over {t:g} s ({2 * d} inputs)", lambda o, t=t: with_running_rms(o, t), 100 + i)
                for i, t in enumerate(args.running_rms)]
     for label, features, fit_seed in inputs:
         x = np.concatenate([features(o) for o, _ in train])
