@@ -2,10 +2,20 @@
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
+
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from mr_suspension_env import QuarterCar, Road
+
+
+def at_stage_times(fn: Callable[[float], object]) -> Callable[[float], float]:
+    """``float(fn(t))``, remembered for the last few distinct times: Radau's Newton iterations evaluate
+    the right-hand side at the same stage times again and again (~2.4 calls per time here), and a road's
+    vectorised ``position`` on one time costs more than the whole right-hand side. Same values, fewer calls."""
+    return functools.lru_cache(maxsize=16)(lambda t: float(fn(t)))
 
 
 def radau_outputs(
@@ -14,13 +24,14 @@ def radau_outputs(
     """Output channels on the grid 0, dt, …, len(volts)·control_dt, the command held over each control
     interval (each interval integrated on its own, so the solver never steps across a command jump)."""
     per = round(control_dt / dt)
-    rate = (lambda t: float(road.velocity(t))) if car.vehicle.tire_damping else None  # only tire damping reads it
+    rate = at_stage_times(road.velocity) if car.vehicle.tire_damping else None  # only tire damping reads it
+    position = at_stage_times(road.position)
     state = car.initial_state(volts[0])
     states = [state]
     for k, v in enumerate(volts):
         t0 = k * control_dt
         t_eval = t0 + np.arange(1, per + 1) * dt
-        f = car.reference_rhs(lambda t, v=v: v, lambda t: float(road.position(t)), rate)
+        f = car.reference_rhs(lambda t, v=v: v, position, rate)
         sol = solve_ivp(f, (t0, t0 + control_dt), state, method="Radau", rtol=rtol, atol=atol, t_eval=t_eval)
         assert sol.success, sol.message
         states.extend(sol.y.T)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -15,12 +17,17 @@ def radau_vehicle(vehicle: Vehicle, roads: CornerRoads, volts: np.ndarray, contr
     force, named as the kernel's record."""
     state = vehicle.initial_state(volts[0], roads.heights(np.array([0.0]))[:, 0])
     ends = []
+
+    @functools.lru_cache(maxsize=16)  # Radau's Newton iterations come back to the same stage times (tests/reference.py)
+    def under_wheels(t):
+        tt = np.array([t])
+        return roads.heights(tt)[:, 0], roads.rates(tt)[:, 0]
+
     for k, v in enumerate(volts):
         t0 = k * control_dt
 
         def f(t, s, v=v):
-            tt = np.array([t])
-            return vehicle.rhs(s, v, roads.heights(tt)[:, 0], roads.rates(tt)[:, 0])
+            return vehicle.rhs(s, v, *under_wheels(t))
 
         sol = solve_ivp(f, (t0, t0 + control_dt), state, method="Radau", rtol=rtol, atol=atol)
         assert sol.success, sol.message
