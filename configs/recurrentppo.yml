@@ -2,7 +2,7 @@
 # (rl-baselines3-zoo format). `python train.py --algo recurrentppo` uses this file. The PPO settings of
 # configs/ppo.yml (the same budget, rollout, batch, discount and schedule), with one 64-unit LSTM before
 # each of the actor's and critic's [128, 128] heads: the lever "a recurrent policy" of the learned-controller
-# study (README, "Learned controllers"); the policy remembers the observations it has seen, which a
+# study (docs/learned_controllers.md); the policy remembers the observations it has seen, which a
 # frame stack gives it only for the last k. Minibatches are whole 128-step sequences of one car.
 default:
   policy: MlpLstmPolicy

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The levers of README "Learned controllers", sensors only (MRQuarterCar-v0): each variant of PPO (and the
+# The levers of docs/learned_controllers.md, sensors only (MRQuarterCar-v0): each variant of PPO (and the
 # other algorithms) trained over seeds 0-2 (one seed for the off-policy algorithms and DAgger), then their
 # validation returns beside PPO's five seeds in one table (docs/results/learned_levers.md) and figure.
 # After bash scripts/setup.sh, and scripts/learned.sh for runs/ppo_seeds; about 145 min on a 2-core machine.

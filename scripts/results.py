@@ -8,7 +8,8 @@ the date and the command that made it), ``splice`` puts docs/ into README.md bet
     .venv/bin/python scripts/results.py splice    # docs/ -> README.md
     .venv/bin/python scripts/results.py check
 
-A README block is ``<!-- results: docs/PATH.md -->`` … ``<!-- /results -->``; its body is that file.
+A block is ``<!-- results: docs/PATH.md -->`` … ``<!-- /results -->``, in README.md or in one of the
+longer write-ups it links to (:data:`DOCUMENTS`); its body is that file (the path from the repository's root).
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
+# the documents whose blocks are spliced: README and the write-ups it links to for the whole study
+DOCUMENTS = (README, ROOT / "docs" / "learned_controllers.md")
 BLOCK = re.compile(r"(<!-- results: (?P<path>\S+) -->\n)(?P<body>.*?)(<!-- /results -->)", re.S)
 MAIN_JOB = "bash scripts/run.sh"
 
@@ -267,16 +270,20 @@ def main(argv: list[str] | None = None) -> int:
         else:
             (ROOT / "docs" / "results" / "tuning.md").write_text(tuning_table())
         args.command = "splice"
-    text = README.read_text()
-    new = spliced(text)
-    if args.command == "check":
-        if new != text:
-            print("results: README.md's tables differ from docs/; run `python scripts/results.py splice`",
-                  file=sys.stderr)
-            return 1
-        return 0
-    README.write_text(new)
-    print(f"spliced {len(BLOCK.findall(text))} tables into {README}")
+    stale = []
+    for doc in DOCUMENTS:
+        text = doc.read_text()
+        new = spliced(text)
+        if args.command == "check":
+            if new != text:
+                stale.append(doc.relative_to(ROOT).as_posix())
+            continue
+        doc.write_text(new)
+        print(f"spliced {len(BLOCK.findall(text))} tables into {doc}")
+    if stale:
+        print(f"results: the tables of {', '.join(stale)} differ from docs/; run `python scripts/results.py splice`",
+              file=sys.stderr)
+        return 1
     return 0
 
 

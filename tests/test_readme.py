@@ -21,11 +21,21 @@ def test_readme_tables_match_docs():
     assert results.spliced(text) == text, "README.md differs from docs/: run `python scripts/results.py splice`"
 
 
+def test_the_write_ups_readme_links_to_match_docs_too():
+    results = _results()
+    readme = (ROOT / "README.md").read_text()
+    for doc in results.DOCUMENTS[1:]:
+        text = doc.read_text()
+        assert doc.relative_to(ROOT).as_posix() in readme  # linked from README
+        assert results.spliced(text) == text, f"{doc} differs from docs/: run `python scripts/results.py splice`"
+
+
 def test_every_spliced_table_says_when_and_how_it_was_made():
     results = _results()
-    for m in results.BLOCK.finditer((ROOT / "README.md").read_text()):
-        first = (ROOT / m["path"]).read_text().splitlines()[0]
-        assert first.startswith("_Made by `") and " on 20" in first, (m["path"], first)
+    for doc in results.DOCUMENTS:
+        for m in results.BLOCK.finditer(doc.read_text()):
+            first = (ROOT / m["path"]).read_text().splitlines()[0]
+            assert first.startswith("_Made by `") and " on 20" in first, (m["path"], first)
 
 
 def test_splice_replaces_a_stale_table(tmp_path):

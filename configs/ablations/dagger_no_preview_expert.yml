@@ -1,4 +1,4 @@
-# DAgger without preview on either side (README "Learned controllers", the sensors-only goal): configs/dagger.yml's
+# DAgger without preview on either side (docs/learned_controllers.md, the sensors-only goal): configs/dagger.yml's
 # MRQuarterCar-v0 settings, the network seeing the sensors only, with an expert that does not see the road ahead
 # either: the MPC that plans over 8 sampled futures of the road from the car's full state (agents/mpc.py,
 # road "scenarios"), 8 times the preview expert's planning cost (36 min a seed here; README: suite +3.7 ± 0.1 % over

@@ -1,4 +1,4 @@
-# DAgger without preview on either side, with the stronger hedging expert (README "Learned controllers", the
+# DAgger without preview on either side, with the stronger hedging expert (docs/learned_controllers.md, the
 # sensors-only goal): configs/ablations/dagger_no_preview_expert.yml with the MPC planning over 16 sampled road
 # futures instead of 8 (+5.2 % over the tuned law itself on the headroom table's 9 episodes, against +4.6 % with 8)
 # and two DAgger rounds instead of four (32 000 labels: with 8 futures the mean validation return across the 5

@@ -2,7 +2,7 @@
 # futures drawn as the principal shapes of the road's increments over the horizon (agents/mpc.py, futures
 # "principal": mirrored pairs along the 4 leading eigenvectors of their covariance) instead of random windows of
 # other roads. On the headroom table's 9 episodes that planner gains +6.0 % over the tuned law against +4.6 % with
-# 8 random futures, at the same planning cost; its five students +4.4 ± 0.2 % on the suite (README "Learned controllers").
+# 8 random futures, at the same planning cost; its five students +4.4 ± 0.2 % on the suite (docs/learned_controllers.md).
 # `python train.py --algo dagger --env-id MRQuarterCar-v0 --config configs/ablations/dagger_no_preview_principal.yml --seeds 0 1 2 3 4 --run-dir runs/dagger_principal_seeds`
 default:
   policy: MlpPolicy

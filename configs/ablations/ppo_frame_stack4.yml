@@ -1,4 +1,4 @@
-# The observation-history ablation of README "Learned controllers": configs/ppo.yml's MRQuarterCar-v0 settings,
+# The observation-history ablation of docs/learned_controllers.md: configs/ppo.yml's MRQuarterCar-v0 settings,
 # the policy seeing its last 4 observations (40 ms at 100 Hz; SB3's VecFrameStack over the normalised ones).
 # `python train.py --algo ppo --config configs/ablations/ppo_frame_stack4.yml --seeds 0 1 2 --run-dir runs/ppo_frame_stack4`
 default:

@@ -1,4 +1,4 @@
-# The observability ablation of README "Learned controllers": configs/ppo.yml's MRQuarterCar-v0 settings with
+# The observability ablation of docs/learned_controllers.md: configs/ppo.yml's MRQuarterCar-v0 settings with
 # the full state observed (x_B, x_W, v_W, y, z, road height besides the sensors): what any history of the
 # sensors (frame stacking, a recurrent policy) could at best reconstruct, and more (z, the road height).
 # `python train.py --algo ppo --config configs/ablations/ppo_full_state.yml --seeds 0 1 2 --run-dir runs/ppo_full_state`

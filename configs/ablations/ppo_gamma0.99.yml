@@ -1,4 +1,4 @@
-# The discount ablation of README "Learned controllers": configs/ppo.yml's MRQuarterCar-v0 settings with
+# The discount ablation of docs/learned_controllers.md: configs/ppo.yml's MRQuarterCar-v0 settings with
 # gamma 0.99 (a 1 s horizon at 100 Hz: 1/(1 - gamma) = 100 steps) instead of 0.98 (0.5 s).
 # `python train.py --algo ppo --config configs/ablations/ppo_gamma0.99.yml --seeds 0 1 2 --run-dir runs/ppo_gamma099`
 default:

@@ -1,4 +1,4 @@
-# The reward-normalisation ablation of README "Learned controllers": configs/ppo.yml's MRQuarterCar-v0 settings
+# The reward-normalisation ablation of docs/learned_controllers.md: configs/ppo.yml's MRQuarterCar-v0 settings
 # with the observations normalised but not the rewards (ppo.yml normalises both: VecNormalize's running
 # scale of the discounted return).
 # `python train.py --algo ppo --config configs/ablations/ppo_obs_norm_only.yml --seeds 0 1 2 --run-dir runs/ppo_obs_norm_only`

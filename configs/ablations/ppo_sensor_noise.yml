@@ -1,4 +1,4 @@
-# The sensor-noise ablation of README "Learned controllers": configs/ppo.yml's MRQuarterCar-v0 settings,
+# The sensor-noise ablation of docs/learned_controllers.md: configs/ppo.yml's MRQuarterCar-v0 settings,
 # trained with Gaussian noise on the six sensor entries (a_body, sws, sws_rate, v_body, a_wheel,
 # voltage_filtered): 5 % of each one's standard deviation on the training roads with the passive car
 # (1.86 m/s², 14.3 mm, 0.353 m/s, 0.130 m/s, 22.7 m/s²) and 0.01 V. Evaluated with the same noise:

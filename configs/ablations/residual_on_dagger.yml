@@ -1,4 +1,4 @@
-# A direct search on top of the imitation (README "Learned controllers", the sensors-only goal): configs/residual.yml's
+# A direct search on top of the imitation (docs/learned_controllers.md, the sensors-only goal): configs/residual.yml's
 # CMA-ES residual, added to the shipped no-preview DAgger student (models/dagger_MRQuarterCar-v0, validation −3754)
 # instead of the tuned hybrid law, with a smaller first step; 40 generations of 32 candidates × 16 roads, validated
 # every 10.
