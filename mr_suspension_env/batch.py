@@ -13,7 +13,6 @@ from typing import Any
 
 import numpy as np
 from numba import njit
-from scipy import signal
 
 from . import contract, kernel
 from .config import episode_steps
@@ -111,6 +110,9 @@ class CarBatch:
         self.wk = rw["acc_weighting"] == "wk"
         self.a_weighted = self.record[:, 0, WEIGHTED_ACC]  # a view: the reward terms read it like a channel
         if self.wk:
+            from scipy.signal import sosfilt  # only a Wk reward needs scipy.signal (~1 s to import)
+
+            self._sosfilt = sosfilt
             self.sos = wk_sos(cfg["control_frequency"])
             self.wk_zi = np.zeros((self.sos.shape[0], n, 2))
         # Each term's record column (under Wk weighting, the body acceleration's is the weighted one).
@@ -195,7 +197,7 @@ class CarBatch:
                     f"car {int(idx[j])}: state became non-finite in the pre-roll before t = 0 on {roads[j]!r}; last "
                     f"finite state [x_B, v_B, x_W, v_W, y, z, U] = {states[j].tolist()}")
             if zi is not None:
-                filtered, zi = signal.sosfilt(self.sos, rec[:, :, _K["a_body"]], axis=1, zi=zi)
+                filtered, zi = self._sosfilt(self.sos, rec[:, :, _K["a_body"]], axis=1, zi=zi)
             done += c
         self.states[idx] = states
         if zi is not None:
@@ -224,7 +226,7 @@ class CarBatch:
                               self.record, self._bad)
         if self.wk:
             a = self.record[:, 0, _K["a_body"]]
-            out, self.wk_zi = signal.sosfilt(self.sos, a[:, None], axis=1, zi=self.wk_zi)
+            out, self.wk_zi = self._sosfilt(self.sos, a[:, None], axis=1, zi=self.wk_zi)
             self.a_weighted[:] = out[:, 0]
         n_bad = _finish_step(self.record, self._bad, self.steps,
                              (self.road_buf, self.offsets, 2 * self.m, self.preview, self.buf_len), self._obs_layout,

@@ -13,7 +13,6 @@ import math
 from functools import lru_cache
 
 import numpy as np
-from scipy import signal
 
 from .params import SWS_LIMIT
 
@@ -69,6 +68,8 @@ def weighting_gain(frequency_hz: float | np.ndarray, kind: str = "wk") -> float 
     f = np.asarray(frequency_hz, dtype=float)
     if np.any(~np.isfinite(f)) or np.any(f < 0):
         raise ValueError(f"frequency_hz must be finite and non-negative, got {frequency_hz!r}")
+    from scipy import signal  # here, not at import: scipy.signal costs ~1 s to import (see roads.spatial_psd)
+
     num, den = _analog_ba(kind)
     _, h = signal.freqs(num, den, worN=2 * np.pi * np.atleast_1d(f))
     g = np.abs(h)
@@ -87,6 +88,8 @@ def weighting_sos(fs: float, kind: str = "wk") -> np.ndarray:
     below :data:`WK_MIN_FILTER_RATE`."""
     if not (math.isfinite(fs) and fs > 0):
         raise ValueError(f"fs must be a positive sampling rate in Hz, got {fs!r}")
+    from scipy import signal  # here, not at import (see weighting_gain)
+
     num, den = _analog_ba(kind)
     z, p, k = signal.tf2zpk(num, den)
     zd, pd, kd = signal.bilinear_zpk(z, p, k, fs)
@@ -104,6 +107,8 @@ def weight(acceleration: np.ndarray, fs: float, kind: str = "wk") -> np.ndarray:
     Below :data:`WK_MIN_FILTER_RATE` the signal is band-limited-upsampled (``scipy.signal.resample_poly``),
     filtered there and decimated back, so the bilinear warping stays negligible.
     """
+    from scipy import signal  # here, not at import (see weighting_gain)
+
     a = _series(acceleration, "acceleration")
     fs = _rate(fs)
     factor = max(1, math.ceil(WK_MIN_FILTER_RATE / fs))

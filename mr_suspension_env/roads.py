@@ -12,7 +12,6 @@ from functools import lru_cache
 
 import numpy as np
 from numba import njit, prange
-from scipy import signal
 from scipy.interpolate import CubicSpline
 
 from .checks import finite_number
@@ -583,6 +582,10 @@ def spatial_psd(road: ISO8608Road, segment_length: float = 200.0) -> tuple[np.nd
 
     Returns (n in cycle/m, G_d in m³). ``segment_length`` (m) sets the resolution 1/segment_length.
     """
+    # imported here, not with the package: scipy.signal takes ~1 s to import, two thirds of
+    # `import mr_suspension_env` (and of every CLI's start), and only the PSD and Wk paths need it
+    from scipy import signal
+
     x, h = road.profile()
     dx = x[1] - x[0]
     nperseg = min(h.size - 1, round(segment_length / dx))
