@@ -4,18 +4,26 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
+from typing import TypeVar
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from mr_suspension_env import QuarterCar, Road
 
+T = TypeVar("T")
 
-def at_stage_times(fn: Callable[[float], object]) -> Callable[[float], float]:
-    """``float(fn(t))``, remembered for the last few distinct times: Radau's Newton iterations evaluate
-    the right-hand side at the same stage times again and again (~2.4 calls per time here), and a road's
+
+def at_stage_times(fn: Callable[[float], T]) -> Callable[[float], T]:
+    """``fn(t)`` remembered for the last few distinct times: Radau's Newton iterations evaluate the
+    right-hand side at the same stage times again and again (~2.4 calls per time here), and a road's
     vectorised ``position`` on one time costs more than the whole right-hand side. Same values, fewer calls."""
-    return functools.lru_cache(maxsize=16)(lambda t: float(fn(t)))
+    return functools.lru_cache(maxsize=16)(fn)
+
+
+def road_at(fn: Callable[[np.ndarray], np.ndarray]) -> Callable[[float], float]:
+    """A road's ``position`` or ``velocity`` on one time, as a float, :func:`at_stage_times`."""
+    return at_stage_times(lambda t: float(fn(t)))
 
 
 def radau_outputs(
@@ -24,8 +32,8 @@ def radau_outputs(
     """Output channels on the grid 0, dt, …, len(volts)·control_dt, the command held over each control
     interval (each interval integrated on its own, so the solver never steps across a command jump)."""
     per = round(control_dt / dt)
-    rate = at_stage_times(road.velocity) if car.vehicle.tire_damping else None  # only tire damping reads it
-    position = at_stage_times(road.position)
+    rate = road_at(road.velocity) if car.vehicle.tire_damping else None  # only tire damping reads it
+    position = road_at(road.position)
     state = car.initial_state(volts[0])
     states = [state]
     for k, v in enumerate(volts):

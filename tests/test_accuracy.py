@@ -13,7 +13,7 @@ from scipy.integrate import solve_ivp
 
 from mr_suspension_env import HarmonicRoad, ISO8608Road, QuarterCar, StepRoad, simulate
 
-from .reference import at_stage_times, radau_outputs
+from .reference import radau_outputs, road_at
 
 TOL = 0.005  # peak and RMS
 POINTWISE_TOL = {"a_body": 0.08, "sws": 0.01, "dtl": 0.01}  # worst |difference| / peak
@@ -44,7 +44,7 @@ def references():
     refs = {}
     for road, damper, v in SCENARIOS:
         car = QuarterCar(damper=damper)
-        f = car.reference_rhs(lambda t, v=v: v, at_stage_times(road.position))
+        f = car.reference_rhs(lambda t, v=v: v, road_at(road.position))
         t_eval = np.arange(5001) * 0.001
         sol = solve_ivp(f, (0, 5), car.initial_state(v), method="Radau", rtol=1e-10, atol=1e-12, t_eval=t_eval)
         assert sol.success

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from mr_suspension_env.vehicles import CornerRoads, Vehicle
+
+from ..reference import at_stage_times
 
 
 def radau_vehicle(vehicle: Vehicle, roads: CornerRoads, volts: np.ndarray, control_dt: float,
@@ -18,7 +18,7 @@ def radau_vehicle(vehicle: Vehicle, roads: CornerRoads, volts: np.ndarray, contr
     state = vehicle.initial_state(volts[0], roads.heights(np.array([0.0]))[:, 0])
     ends = []
 
-    @functools.lru_cache(maxsize=16)  # Radau's Newton iterations come back to the same stage times (tests/reference.py)
+    @at_stage_times
     def under_wheels(t):
         tt = np.array([t])
         return roads.heights(tt)[:, 0], roads.rates(tt)[:, 0]
