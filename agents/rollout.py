@@ -40,9 +40,10 @@ def run_episodes(
         action, _ = policy.predict(obs, deterministic=True)
         obs, reward, terminated, truncated, info = venv.step(action)
         returns += np.where(alive, reward, 0.0)
-        for c in record:
-            history[c][:, k] = info[c]
-        alive &= ~(terminated | truncated)
+        done = terminated | truncated
+        for c in record:  # an ending episode's last sample is in its final info (info holds the next one's start)
+            history[c][:, k] = np.where(done, info["final_info"][c], info[c]) if done.any() else info[c]
+        alive &= ~done
         if not alive.any():
             break
     venv.close()

@@ -98,8 +98,8 @@ def run(env_id: str, name: str, params: Mapping[str, float] | None, n: int, seed
 def _last(info: Mapping[str, Any], key: str, truncated: np.ndarray) -> np.ndarray:
     """The step's value of ``key`` for every car, the finished episodes' from their final info."""
     values = np.array(info[key], dtype=float, copy=True)
-    for i in np.nonzero(truncated)[0]:
-        values[i] = info["final_info"][i][key]
+    if truncated.any():
+        values[truncated] = info["final_info"][key][truncated]
     return values
 
 

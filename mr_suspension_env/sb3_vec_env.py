@@ -66,11 +66,13 @@ class SB3VecEnv(VecEnv):
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
         if dones.any():
             final_obs = info["final_obs"]
+            # the ending cars' last info (a dict of arrays over the cars), as SB3's one dict per env
+            final = {k: v for k, v in info["final_info"].items() if not k.startswith("_") and k != "reward_terms"}
             for i in np.nonzero(dones)[0]:
                 infos[i] = {
                     "terminal_observation": final_obs[i],
                     "TimeLimit.truncated": bool(truncated[i] and not terminated[i]),
-                    **{k: v for k, v in info["final_info"][i].items() if k != "reward_terms"},
+                    **{k: v[i] for k, v in final.items()},
                 }
         return obs, rewards.astype(np.float32), dones, infos
 

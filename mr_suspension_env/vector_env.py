@@ -1,10 +1,13 @@
 """Native vector version of ``MRQuarterCar-v0``: all cars advance in one kernel call.
 
-``gym.make_vec("MRQuarterCar-v0", num_envs=N, vectorization_mode="vector_entry_point", config={...})``.
-Autoreset is ``SAME_STEP``: when a car's episode ends, the step returns its next episode's first
-observation, with the last one in ``info["final_obs"]`` and its info in ``info["final_info"]``
-(masks ``_final_obs``, ``_final_info``). Car i seeded with s behaves as the single env reset with s
-(same road draws, same physics), except for sensor noise, which the vector env draws from one batch
+``gym.make_vec("MRQuarterCar-v0", num_envs=N, vectorization_mode="vector_entry_point",
+config={...})``. Autoreset is ``SAME_STEP``, in Gymnasium's vector layout (what its
+``SyncVectorEnv`` returns in that mode): when a car's episode ends, the step returns its next
+episode's first observation and its reset info, with the last observation in ``info["final_obs"]``
+(an object array, ``None`` for the cars that go on) and the last info in ``info["final_info"]`` (a
+dict of arrays over the cars, zero for the others, each with its mask ``_key``; masks
+``_final_obs``, ``_final_info``). Car i seeded with s behaves as the single env reset with s (same
+road draws, same physics), except for sensor noise, which the vector env draws from one batch
 generator: bit for bit below ``kernel.PARALLEL_MIN_CARS`` cars, to rounding (≈1e-13 of a channel's
 peak) above it, where the cars are stepped by the SIMD kernel.
 """
@@ -101,6 +104,7 @@ class MRQuarterCarVectorEnv(VectorEnv):
         self._all = np.ones(self.num_envs, dtype=np.bool_)
         self._info_cols = np.array([kernel.OUTPUT_INDEX[c] for c in INFO_CHANNELS])
         self._masks = {"_" + k: self._all for k in (*INFO_CHANNELS, "voltage", "time", "reward_terms")}
+        self._term_masks = {"_" + t: self._all for t in self._batch.term_names}
         self._renderer = None
         self._commands = np.zeros(self.num_envs)  # the clipped voltages of the current step
 
@@ -121,7 +125,8 @@ class MRQuarterCarVectorEnv(VectorEnv):
             self._noise_rng = seeding.np_random(seeds[0])[0]
         idx = np.nonzero(mask)[0]
         self._reset_cars(idx)
-        return self._batch.observations(self._noise_rng), self._step_info(np.zeros(self.num_envs))
+        volts = np.ascontiguousarray(self._batch.channel("voltage_filtered"))  # a reset's info: U, as the single env's
+        return self._batch.observations(self._noise_rng), self._step_info(volts)
 
     def _reset_cars(self, idx: np.ndarray) -> None:
         duration = self.config["episode_duration"]
@@ -156,16 +161,12 @@ class MRQuarterCarVectorEnv(VectorEnv):
         done = terminated | truncated
         if done.any():
             idx = np.nonzero(done)[0]
-            final_obs = np.empty(self.num_envs, dtype=object)
-            final_info = np.empty(self.num_envs, dtype=object)
-            for i in idx:
-                final_obs[i] = obs[i].copy()
-                final_info[i] = {k: (v[i] if k != "reward_terms" else {t: x[i] for t, x in v.items()})
-                                 for k, v in info.items() if not k.startswith("_")}
+            final = final_entries(obs, info, done)
             self._reset_cars(idx)
             obs[idx] = b.observations(self._noise_rng)[idx]
-            info = self._step_info(volts)
-            info.update(final_obs=final_obs, _final_obs=done.copy(), final_info=final_info, _final_info=done.copy())
+            # a new episode's info is its reset's, as the single env's: the voltage there is the filtered one
+            info = self._step_info(np.where(done, b.channel("voltage_filtered"), volts))
+            info.update(final)
         return obs, rewards, terminated, truncated, info
 
     def _step_info(self, volts: np.ndarray) -> dict[str, Any]:
@@ -178,6 +179,7 @@ class MRQuarterCarVectorEnv(VectorEnv):
         info["voltage"] = rows[k]
         info["time"] = rows[k + 1]
         info["reward_terms"] = dict(zip(b.term_names, rows[k + 2 :], strict=True))
+        info["reward_terms"].update(self._term_masks)
         info.update(self._masks)
         return info
 
@@ -198,6 +200,34 @@ class MRQuarterCarVectorEnv(VectorEnv):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+
+def final_entries(obs: np.ndarray, info: dict[str, Any], done: np.ndarray) -> dict[str, Any]:
+    """The info entries of a ``SAME_STEP`` autoreset for the cars ``done``, laid out as Gymnasium's
+    ``SyncVectorEnv`` lays them out: ``final_obs`` an object array holding the ending cars' observations
+    (``None`` for the others), ``final_info`` the step's ``info`` as a dict of arrays over the cars, zero
+    for the cars that go on, each array with its mask ``_key`` (nested dicts, the reward terms, the same
+    way), and the masks ``_final_obs``, ``_final_info``."""
+    final_obs = np.full(done.size, None, dtype=object)
+    for i in np.nonzero(done)[0]:
+        final_obs[i] = obs[i].copy()
+    return {"final_obs": final_obs, "_final_obs": done.copy(),
+            "final_info": _masked(info, done), "_final_info": done.copy()}
+
+
+def _masked(info: dict[str, Any], done: np.ndarray) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in info.items():
+        if key.startswith("_"):
+            continue
+        if isinstance(value, dict):
+            out[key] = _masked(value, done)
+        else:
+            value = np.asarray(value)
+            keep = done.reshape(done.shape + (1,) * (value.ndim - 1))
+            out[key] = np.where(keep, value, np.zeros((), dtype=value.dtype))
+        out["_" + key] = done.copy()
+    return out
 
 
 def _numeric_actions(actions) -> np.ndarray:

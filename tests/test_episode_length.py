@@ -45,7 +45,7 @@ def test_vector_env_and_sb3_adapter_truncate_at_ten_seconds(rate):
         *_, terminated, truncated, info = venv.step(np.zeros((3, 1)))
         assert not terminated.any()
         assert truncated.all() == (k == n), k
-    assert np.allclose(info["final_info"][0]["time"], 10.0)
+    assert np.allclose(info["final_info"]["time"][0], 10.0)
     venv.close()
     sb3 = SB3VecEnv.make(2, config={"control_frequency": rate})
     sb3.reset()

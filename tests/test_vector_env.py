@@ -39,7 +39,7 @@ def test_vector_transitions_equal_single_env_transitions_across_autoreset():
             assert rew == v_rew[i]
             if term or trunc:
                 np.testing.assert_array_equal(v_info["final_obs"][i], obs)
-                assert v_info["final_info"][i]["sws"] == info["sws"]
+                assert v_info["final_info"]["sws"][i] == info["sws"]
                 obs, _ = env.reset()
             np.testing.assert_array_equal(v_obs[i], obs)
 

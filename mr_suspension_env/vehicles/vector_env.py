@@ -1,12 +1,15 @@
-"""Native vector versions of ``MRHalfCar-v0`` and ``MRFullCar-v0``: all cars advance in one kernel call.
+"""Native vector versions of ``MRHalfCar-v0`` and ``MRFullCar-v0``: all cars advance in one kernel
+call.
 
 ``gym.make_vec("MRFullCar-v0", num_envs=N, vectorization_mode="vector_entry_point", config={...})``.
-Autoreset is ``SAME_STEP``, as the quarter car's: a finished car's step returns its next episode's first
-observation, with the last one in ``info["final_obs"]`` and its info in ``info["final_info"]`` (masks
-``_final_obs``, ``_final_info``). Car i seeded with s draws the roads of the single env reset with s,
-and steps through the same kernel (bit for bit below ``kernel.PARALLEL_MIN_CARS`` cars; from there on,
-blocks of cars in SIMD form on all cores, ``blocks``: the passive car bit for bit, the MR car to
-rounding, ≤ 1e-11 of a channel's peak in tests/vehicles/test_blocks.py).
+Autoreset is ``SAME_STEP`` in Gymnasium's vector layout, as the quarter car's: a finished car's step
+returns its next episode's first observation and info, with the last observation in
+``info["final_obs"]`` (an object array, ``None`` for the cars that go on) and the last info in
+``info["final_info"]`` (a dict of arrays over the cars with a mask ``_key`` each; masks
+``_final_obs``, ``_final_info``). Car i seeded with s draws the roads of the single env reset with
+s, and steps through the same kernel (bit for bit below ``kernel.PARALLEL_MIN_CARS`` cars; from
+there on, blocks of cars in SIMD form on all cores, ``blocks``: the passive car bit for bit, the MR
+car to rounding, ≤ 1e-11 of a channel's peak in tests/vehicles/test_blocks.py).
 ``mr_suspension_env.sb3_vec_env.SB3VecEnv`` wraps it for SB3.
 """
 
@@ -22,7 +25,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 from ..fast_box import FastBox
 from ..simulate import SimulationDiverged
-from ..vector_env import reset_arguments
+from ..vector_env import final_entries, reset_arguments
 from .batch import VehicleBatch, check_actions, clip_voltages
 from .config import merge_vehicle_config, vehicle_defaults
 from .params import FullCarParams, HalfCarParams
@@ -84,14 +87,13 @@ class MRHalfCarVectorEnv(VectorEnv):
         rewards = b.reward.copy()
         truncated = b.steps >= b.max_steps
         terminated = np.zeros(self.num_envs, dtype=np.bool_)
-        infos = self._infos()
         if truncated.any():
-            done = np.nonzero(truncated)[0]
-            final_obs = b.observations()
-            final_info = [b.info(i) if truncated[i] else {} for i in range(self.num_envs)]
-            self._reset_cars(done)
-            infos["final_obs"], infos["_final_obs"] = final_obs, truncated.copy()
-            infos["final_info"], infos["_final_info"] = final_info, truncated.copy()
+            final = final_entries(b.observations(), self._infos(), truncated)
+            self._reset_cars(np.nonzero(truncated)[0])
+            infos = self._infos()
+            infos.update(final)
+        else:
+            infos = self._infos()
         return b.observations(), rewards, terminated, truncated, infos
 
     def _infos(self) -> dict[str, Any]:
@@ -105,6 +107,7 @@ class MRHalfCarVectorEnv(VectorEnv):
             info[key] = rec[:, cols]
         info["voltage"] = b.volts[:, 0, :].copy()
         info["reward_terms"] = {k: b.terms[:, j].copy() for j, k in enumerate(b.term_names)}
+        info["reward_terms"].update({"_" + k: self._all for k in b.term_names})
         for key in list(info):
             info["_" + key] = self._all
         return info

@@ -152,3 +152,27 @@ def test_the_benchmark_runs_on_v1_with_v1s_tuned_laws(tmp_path):
         outs["v1"] / "report.md").read_text()
     res = evaluate_cli("--model", "v2", "--policies", "passive", "--out", str(tmp_path / "bad"))
     assert res.returncode == 2 and "v2" in res.stderr and not (tmp_path / "bad").exists()
+
+
+@pytest.mark.parametrize("model", ["v0", "v1"])
+def test_an_episodes_history_is_its_own_steps_to_the_last(model):
+    """The metrics' time histories hold the episode's own samples t = dt … T, the last one too: the vector
+    env's autoreset puts the next episode's start in that step's info, its last sample in final_info."""
+    import gymnasium as gym
+
+    from agents.baselines import make_controller
+    from agents.rollout import run_episodes
+    from mr_suspension_env.config import default_config, merge_config
+
+    cfg = merge_config(default_config(model), {"episode_duration": 0.3})
+    law = make_controller("hybrid", model=model)
+    channels = ("dtl", "sws", "voltage", "stop_force")
+    _, hist = run_episodes(law, cfg, 1, 0, roads=["paper-step"], record=channels)
+    env = gym.make(f"MRQuarterCar-{model}", config=cfg)
+    obs, _ = env.reset(options={"road": "paper-step"})
+    steps = hist["dtl"].shape[1]
+    for k in range(steps):
+        obs, _, _, truncated, info = env.step(law.predict(obs)[0])
+        for c in channels:
+            assert hist[c][0, k] == info[c], (c, k)
+    assert truncated and steps == 30

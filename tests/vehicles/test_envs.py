@@ -130,7 +130,7 @@ def test_vector_env_cars_are_the_single_env_with_their_seeds(env_id):
         obs_s, rew_s, _, trunc_s, info_s = single.step(acts[2])
         assert rew_v[2] == rew_s and trunc_v[2] == trunc_s
         if trunc_s:
-            assert np.array_equal(info["final_obs"][2], obs_s) and info["final_info"][2]["time"] == info_s["time"]
+            assert np.array_equal(info["final_obs"][2], obs_s) and info["final_info"]["time"][2] == info_s["time"]
             assert k == 19
         else:
             assert np.array_equal(obs_v[2], obs_s)
