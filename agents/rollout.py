@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from mr_suspension_env.vector_env import MRQuarterCarVectorEnv
+from mr_suspension_env.vector_env import MRQuarterCarVectorEnv, step_values
 
 
 def run_episodes(
@@ -40,10 +40,9 @@ def run_episodes(
         action, _ = policy.predict(obs, deterministic=True)
         obs, reward, terminated, truncated, info = venv.step(action)
         returns += np.where(alive, reward, 0.0)
-        done = terminated | truncated
-        for c in record:  # an ending episode's last sample is in its final info (info holds the next one's start)
-            history[c][:, k] = np.where(done, info["final_info"][c], info[c]) if done.any() else info[c]
-        alive &= ~done
+        for c in record:  # an ending episode's last sample, not the next one's start
+            history[c][:, k] = step_values(info, c)
+        alive &= ~(terminated | truncated)
         if not alive.any():
             break
     venv.close()

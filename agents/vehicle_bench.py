@@ -27,6 +27,7 @@ import yaml
 
 import mr_suspension_env  # noqa: F401  (registers the tasks)
 from mr_suspension_env import metrics
+from mr_suspension_env.vector_env import step_values
 from mr_suspension_env.vehicles.config import ROTATION_FACTORS
 from mr_suspension_env.vehicles.vector_env import MRFullCarVectorEnv, MRHalfCarVectorEnv
 
@@ -88,19 +89,11 @@ def run(env_id: str, name: str, params: Mapping[str, float] | None, n: int, seed
     history: dict[str, list[np.ndarray]] = {k: [] for k in keys} if record else {}
     for _ in range(steps):
         action, _ = law.predict(obs)
-        obs, reward, _, truncated, info = venv.step(action)
+        obs, reward, _, _, info = venv.step(action)
         returns += reward
         for k in history:  # the last step's values are the episode's (its autoreset comes after)
-            history[k].append(_last(info, k, truncated))
+            history[k].append(np.array(step_values(info, k), dtype=float))
     return returns, {k: np.stack(v, axis=1) for k, v in history.items()}
-
-
-def _last(info: Mapping[str, Any], key: str, truncated: np.ndarray) -> np.ndarray:
-    """The step's value of ``key`` for every car, the finished episodes' from their final info."""
-    values = np.array(info[key], dtype=float, copy=True)
-    if truncated.any():
-        values[truncated] = info["final_info"][key][truncated]
-    return values
 
 
 # --- tuning ----------------------------------------------------------------------------------------------

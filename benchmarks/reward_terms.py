@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from mr_suspension_env.contract import REWARD_TERMS
-from mr_suspension_env.vector_env import MRQuarterCarVectorEnv
+from mr_suspension_env.vector_env import MRQuarterCarVectorEnv, step_values
 
 
 def main() -> None:
@@ -38,8 +38,7 @@ def main() -> None:
         total = np.zeros(len(names))
         for _ in range(steps):
             info = venv.step(np.full((args.cars, 1), v))[4]
-            t = info["reward_terms"]
-            total += [t[k].mean() for k in names]
+            total += [step_values(info, "reward_terms", k).mean() for k in names]  # the last step's too
         mean = total / steps
         print(f"{name:>8} | " + " | ".join(f"{x:22.4f}" for x in mean) + f" | {w @ mean:8.3f}")
         label = "passive" if name == "passive" else f"MR {name}"

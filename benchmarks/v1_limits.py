@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from mr_suspension_env.params import SWS_LIMIT
-from mr_suspension_env.vector_env import MRQuarterCarV1VectorEnv, MRQuarterCarVectorEnv
+from mr_suspension_env.vector_env import MRQuarterCarV1VectorEnv, MRQuarterCarVectorEnv, step_values
 
 
 def run(env_cls, cars: int, seed: int, damper: str, volts: float) -> dict[str, float]:
@@ -31,9 +31,10 @@ def run(env_cls, cars: int, seed: int, damper: str, volts: float) -> dict[str, f
     travel = ret = 0.0
     for _ in range(steps):
         _, reward, _, _, info = venv.step(np.full((cars, 1), volts, np.float32))
-        airborne += info["airborne"].mean()
-        past += (np.abs(info["sws"]) > SWS_LIMIT).mean()
-        travel = max(travel, float(np.abs(info["sws"]).max()))
+        sws = step_values(info, "sws")  # the last step's: info then holds the autoreset's start
+        airborne += step_values(info, "airborne").mean()
+        past += (np.abs(sws) > SWS_LIMIT).mean()
+        travel = max(travel, float(np.abs(sws).max()))
         ret += reward.mean()
     venv.close()
     return {"airborne": airborne / steps, "past": past / steps, "travel": travel, "return": ret}

@@ -215,6 +215,19 @@ def final_entries(obs: np.ndarray, info: dict[str, Any], done: np.ndarray) -> di
             "final_info": _masked(info, done), "_final_info": done.copy()}
 
 
+def step_values(info: dict[str, Any], *key: str) -> np.ndarray:
+    """Every car's value of ``info[key…]`` at the step just taken (``step_values(info, "sws")``,
+    ``step_values(info, "reward_terms", "acc")``): where an episode ended, its last one from
+    ``final_info``, not the next episode's start that ``info`` then holds."""
+    now, final = info, info.get("final_info")
+    for k in key:
+        now, final = now[k], None if final is None else final[k]
+    if final is None:
+        return np.asarray(now)
+    ended = info["_final_info"]
+    return np.where(ended.reshape(ended.shape + (1,) * (np.ndim(now) - 1)), final, now)
+
+
 def _masked(info: dict[str, Any], done: np.ndarray) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for key, value in info.items():

@@ -61,7 +61,9 @@ def test_info_of_both_envs_follows_the_tables():
         assert info[name] == rec[kernel.OUTPUT_INDEX[name]]
         assert vinfo[name].shape == (2,)
     terms = [t.name for t in contract.REWARD_TERMS]
-    assert list(info["reward_terms"]) == terms and list(vinfo["reward_terms"]) == terms
+    assert list(info["reward_terms"]) == terms  # the vector env's: each with its mask, as Gymnasium lays it out
+    assert [k for k in vinfo["reward_terms"] if not k.startswith("_")] == terms
+    assert all(vinfo["reward_terms"]["_" + t].all() for t in terms)
     assert set(info) == {*contract.INFO_CHANNELS, "voltage", "time", "reward_terms"}
     env.close()
     venv.close()
