@@ -132,9 +132,12 @@ def evaluate(policies: Sequence[str] | None, suite_path: str | Path, seeds: int 
     out = Path(out_dir)
     check_output_folder(out, force)  # before minutes of running
     try:
-        merge_config(default_config(model), env_config)
+        cfg = merge_config(default_config(model), env_config)
     except ValueError as exc:
         raise EvaluationError(f"--env-config: {exc}") from None
+    if cfg["terminate_on_bump_stop"]:  # an ended car's env starts its episode again: whole episodes only
+        raise EvaluationError("--env-config: terminate_on_bump_stop ends episodes early; the benchmark compares "
+                              "whole episodes (its metrics report the time past the stroke limit instead)")
     suite = load_suite(suite_path, scenarios, seeds)
     if policies and ORACLE_NAME in policies and "passive" not in policies:
         policies = ["passive", *policies]

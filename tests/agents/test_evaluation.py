@@ -67,6 +67,9 @@ def test_unknown_policy_or_scenario_is_named_and_leaves_nothing(tmp_path):
     assert res.returncode == 2 and "'lqg'" in res.stderr and not out.exists()
     res = evaluate_cli("--policies", "passive", "--scenarios", "moon", "--out", str(out))
     assert res.returncode == 2 and "'moon'" in res.stderr and not out.exists()
+    # episodes cut short would mix into the next episode's samples: refused, naming the setting
+    res = evaluate_cli("--policies", "passive", "--env-config", "{terminate_on_bump_stop: true}", "--out", str(out))
+    assert res.returncode == 2 and "terminate_on_bump_stop" in res.stderr and not out.exists()
 
 
 def _fake_run(folder: Path, preview: int = 0, corrupt: bool = False, recorded: bool = False) -> Path:
