@@ -229,6 +229,7 @@ def step_values(info: dict[str, Any], *key: str) -> np.ndarray:
 
 
 def _masked(info: dict[str, Any], done: np.ndarray) -> dict[str, Any]:
+    """``info`` without its masks, each array zero where ``done`` is not, each with the mask ``done``."""
     out: dict[str, Any] = {}
     for key, value in info.items():
         if key.startswith("_"):
