@@ -29,7 +29,10 @@ class SB3VecEnv(VecEnv):
     def __init__(self, venv: MRQuarterCarVectorEnv, reset_seed: int | None = None,
                  action_low: float | None = None) -> None:
         from gymnasium import spaces
+        from gymnasium.vector import AutoresetMode
 
+        if venv.autoreset_mode != AutoresetMode.SAME_STEP:  # SB3 reads an ending step's last observation from it
+            raise ValueError(f"SB3VecEnv needs a vector env with autoreset_mode SAME_STEP, got {venv.autoreset_mode}")
         self.venv = venv
         self.reset_seed = reset_seed
         action_space = venv.single_action_space

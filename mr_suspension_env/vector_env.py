@@ -9,7 +9,10 @@ dict of arrays over the cars, zero for the others, each with its mask ``_key``; 
 ``_final_obs``, ``_final_info``). Car i seeded with s behaves as the single env reset with s (same
 road draws, same physics), except for sensor noise, which the vector env draws from one batch
 generator: bit for bit below ``kernel.PARALLEL_MIN_CARS`` cars, to rounding (≈1e-13 of a channel's
-peak) above it, where the cars are stepped by the SIMD kernel.
+peak) above it, where the cars are stepped by the SIMD kernel. ``autoreset_mode=AutoresetMode.NEXT_STEP``
+resets an ended car at its next step instead (that step's action is ignored, its reward 0), as
+Gymnasium's own vector envs do by default; ``DISABLED`` leaves resets to ``reset(options={"reset_mask":
+...})``.
 """
 
 from __future__ import annotations
@@ -70,9 +73,12 @@ class MRQuarterCarVectorEnv(VectorEnv):
         config: dict[str, Any] | None = None,
         max_episode_steps: int | None = None,
         render_mode: str | None = None,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.SAME_STEP,
     ) -> None:
         if not (isinstance(num_envs, (int, np.integer)) and num_envs >= 1):
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        self.autoreset_mode = autoreset_mode_of(autoreset_mode)
+        self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
         if max_episode_steps is not None and not (
             isinstance(max_episode_steps, (int, np.integer)) and max_episode_steps >= 1
         ):
@@ -107,6 +113,7 @@ class MRQuarterCarVectorEnv(VectorEnv):
         self._term_masks = {"_" + t: self._all for t in self._batch.term_names}
         self._renderer = None
         self._commands = np.zeros(self.num_envs)  # the clipped voltages of the current step
+        self._ended = np.zeros(self.num_envs, dtype=np.bool_)  # NEXT_STEP: cars to reset at the next step
 
     @property
     def batch(self) -> CarBatch:
@@ -125,6 +132,7 @@ class MRQuarterCarVectorEnv(VectorEnv):
             self._noise_rng = seeding.np_random(seeds[0])[0]
         idx = np.nonzero(mask)[0]
         self._reset_cars(idx)
+        self._ended[idx] = False
         volts = np.ascontiguousarray(self._batch.channel("voltage_filtered"))  # a reset's info: U, as the single env's
         return self._batch.observations(self._noise_rng), self._step_info(volts)
 
@@ -157,9 +165,20 @@ class MRQuarterCarVectorEnv(VectorEnv):
         truncated = (b.steps >= self.max_episode_steps) & ~terminated
         volts = b._volts[:, 0]  # as applied (zero for the passive car)
         obs = b.observations(self._noise_rng)
-        info = self._step_info(volts)
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._ended.any():
+            # the cars that ended at the last step start again instead (their step just taken is dropped)
+            idx = np.nonzero(self._ended)[0]
+            self._reset_cars(idx)
+            obs[idx] = b.observations(self._noise_rng)[idx]
+            rewards[idx] = 0.0
+            terminated[idx] = truncated[idx] = False
+            info = self._step_info(np.where(self._ended, b.channel("voltage_filtered"), volts))
+        else:
+            info = self._step_info(volts)
         done = terminated | truncated
-        if done.any():
+        if self.autoreset_mode != AutoresetMode.SAME_STEP:
+            self._ended = done
+        elif done.any():
             idx = np.nonzero(done)[0]
             final = final_entries(obs, info, done)
             self._reset_cars(idx)
@@ -200,6 +219,15 @@ class MRQuarterCarVectorEnv(VectorEnv):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+
+def autoreset_mode_of(mode: AutoresetMode | str) -> AutoresetMode:
+    """A vector env's ``autoreset_mode`` argument checked: an ``AutoresetMode`` or its value."""
+    try:
+        return AutoresetMode(mode)
+    except ValueError:
+        names = ", ".join(f"AutoresetMode.{m.name} ({m.value!r})" for m in AutoresetMode)
+        raise ValueError(f"autoreset_mode must be one of {names}, got {mode!r}") from None
 
 
 def final_entries(obs: np.ndarray, info: dict[str, Any], done: np.ndarray) -> dict[str, Any]:

@@ -1,6 +1,7 @@
-"""The native vector envs return what Gymnasium's own SyncVectorEnv returns in SAME_STEP mode over the
-single envs (the layout of its info, final_obs and final_info included), across an autoreset: code
-written for Gymnasium's vector API reads either the same way."""
+"""The native vector envs return what Gymnasium's own SyncVectorEnv returns over the single envs, in the
+SAME_STEP (the default) and NEXT_STEP autoreset modes (the layout of its info, final_obs and final_info
+included), across autoresets, and leave resets to the caller in the DISABLED mode: code written for
+Gymnasium's vector API, and its vector wrappers, read them the same way."""
 
 from __future__ import annotations
 
@@ -39,12 +40,15 @@ def _assert_same_layout(native, sync, where=""):
             np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12, err_msg=f"{where}/{key}")
 
 
+@pytest.mark.parametrize("mode", [AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP])
 @pytest.mark.parametrize(("env_id", "config", "n"), CASES)
-def test_native_vector_env_returns_what_gymnasiums_sync_vector_env_returns(env_id, config, n):
+def test_native_vector_env_returns_what_gymnasiums_sync_vector_env_returns(env_id, config, n, mode):
     kw = {"max_episode_steps": 4} if env_id.startswith("MRQuarterCar") else {}
-    native = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", config=config, **kw)
+    native = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", config=config,
+                          **({} if mode == AutoresetMode.SAME_STEP else {"autoreset_mode": mode}), **kw)
     sync = gym.make_vec(env_id, num_envs=n, vectorization_mode="sync", config=config,
-                        vector_kwargs={"autoreset_mode": AutoresetMode.SAME_STEP}, **kw)
+                        vector_kwargs={"autoreset_mode": mode}, **kw)
+    assert native.metadata["autoreset_mode"] == mode
     o_n, i_n = native.reset(seed=3)
     o_s, i_s = sync.reset(seed=3)
     np.testing.assert_array_equal(o_n, o_s)
@@ -63,3 +67,48 @@ def test_native_vector_env_returns_what_gymnasiums_sync_vector_env_returns(env_i
     assert ended >= 2  # the autoreset steps were compared, final_info included
     native.close()
     sync.close()
+
+
+def test_disabled_autoreset_leaves_resets_to_the_caller():
+    native = gym.make_vec("MRQuarterCar-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                          max_episode_steps=3, autoreset_mode="Disabled")
+    sync = gym.make_vec("MRQuarterCar-v0", num_envs=2, vectorization_mode="sync", max_episode_steps=3,
+                        vector_kwargs={"autoreset_mode": AutoresetMode.DISABLED})
+    for env in (native, sync):
+        env.reset(seed=5)
+    actions = np.full((2, 1), 0.7, np.float32)
+    for _ in range(3):
+        o_n, r_n, _, tr_n, _ = native.step(actions)
+        o_s, r_s, _, tr_s, _ = sync.step(actions)
+        np.testing.assert_array_equal(r_n, r_s)
+    assert tr_n.all() and tr_s.all()
+    np.testing.assert_array_equal(o_n, o_s)
+    mask = np.array([True, False])  # the caller restarts car 0 only
+    (o_n, i_n), (o_s, i_s) = (env.reset(options={"reset_mask": mask}) for env in (native, sync))
+    np.testing.assert_array_equal(o_n[0], o_s[0])
+    assert i_n["time"][0] == i_s["time"][0] == 0.0 and i_n["time"][1] > 0.0
+
+
+def test_gymnasiums_vector_wrappers_take_the_next_step_mode():
+    from gymnasium.wrappers.vector import NormalizeObservation, RecordEpisodeStatistics
+
+    env = gym.make_vec("MRQuarterCar-v1", num_envs=3, vectorization_mode="vector_entry_point", max_episode_steps=4,
+                       autoreset_mode=AutoresetMode.NEXT_STEP)
+    env = RecordEpisodeStatistics(NormalizeObservation(env))  # NormalizeObservation refuses SAME_STEP
+    env.reset(seed=0)
+    total = np.zeros(3)
+    for _ in range(4):
+        _, reward, _, truncated, info = env.step(np.ones((3, 1), np.float32))
+        total += reward
+    assert truncated.all()
+    np.testing.assert_allclose(info["episode"]["r"], total)
+
+
+def test_a_bad_autoreset_mode_is_named():
+    with pytest.raises(ValueError, match=r"autoreset_mode.*'sometimes'"):
+        gym.make_vec("MRQuarterCar-v0", num_envs=2, vectorization_mode="vector_entry_point", autoreset_mode="sometimes")
+    from mr_suspension_env.sb3_vec_env import SB3VecEnv
+    from mr_suspension_env.vector_env import MRQuarterCarVectorEnv
+
+    with pytest.raises(ValueError, match="SAME_STEP"):
+        SB3VecEnv(MRQuarterCarVectorEnv(2, autoreset_mode=AutoresetMode.NEXT_STEP))

@@ -10,7 +10,8 @@ returns its next episode's first observation and info, with the last observation
 s, and steps through the same kernel (bit for bit below ``kernel.PARALLEL_MIN_CARS`` cars; from
 there on, blocks of cars in SIMD form on all cores, ``blocks``: the passive car bit for bit, the MR
 car to rounding, ≤ 1e-11 of a channel's peak in tests/vehicles/test_blocks.py).
-``mr_suspension_env.sb3_vec_env.SB3VecEnv`` wraps it for SB3.
+``autoreset_mode`` NEXT_STEP and DISABLED as the quarter car's. ``mr_suspension_env.sb3_vec_env.SB3VecEnv``
+wraps it for SB3.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 from ..fast_box import FastBox
 from ..simulate import SimulationDiverged
-from ..vector_env import final_entries, reset_arguments
+from ..vector_env import autoreset_mode_of, final_entries, reset_arguments
 from .batch import VehicleBatch, check_actions, clip_voltages
 from .config import merge_vehicle_config, vehicle_defaults
 from .params import FullCarParams, HalfCarParams
@@ -38,9 +39,12 @@ class MRHalfCarVectorEnv(VectorEnv):
     ENV_ID = "MRHalfCar-v0"
     PARAMS: type[HalfCarParams] | type[FullCarParams] = HalfCarParams
 
-    def __init__(self, num_envs: int = 1, config: dict[str, Any] | None = None, render_mode: str | None = None) -> None:
+    def __init__(self, num_envs: int = 1, config: dict[str, Any] | None = None, render_mode: str | None = None,
+                 autoreset_mode: AutoresetMode | str = AutoresetMode.SAME_STEP) -> None:
         if not (isinstance(num_envs, (int, np.integer)) and num_envs >= 1):
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        self.autoreset_mode = autoreset_mode_of(autoreset_mode)
+        self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
         if render_mode is not None:
             raise ValueError(f"{self.ENV_ID} has no render modes yet, got render_mode={render_mode!r}")
         self.render_mode = None
@@ -59,6 +63,7 @@ class MRHalfCarVectorEnv(VectorEnv):
         self._rngs = [seeding.np_random()[0] for _ in range(self.num_envs)]
         self._road_specs: list[Any] = [self.config["road"]] * self.num_envs
         self._all = np.ones(self.num_envs, dtype=np.bool_)
+        self._ended = np.zeros(self.num_envs, dtype=np.bool_)  # NEXT_STEP: cars to reset at the next step
 
     def reset(self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None):
         """Reset all cars (or ``options["reset_mask"]``'s). ``seed``: an int (car i gets seed + i) or one per
@@ -69,6 +74,7 @@ class MRHalfCarVectorEnv(VectorEnv):
                 self._rngs[i] = seeding.np_random(seeds[i])[0]
         idx = np.nonzero(mask)[0]
         self._reset_cars(idx)
+        self._ended[idx] = False
         return self.batch.observations(), self._infos()
 
     def _reset_cars(self, idx: np.ndarray) -> None:
@@ -87,7 +93,15 @@ class MRHalfCarVectorEnv(VectorEnv):
         rewards = b.reward.copy()
         truncated = b.steps >= b.max_steps
         terminated = np.zeros(self.num_envs, dtype=np.bool_)
-        if truncated.any():
+        if self.autoreset_mode != AutoresetMode.SAME_STEP:
+            if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._ended.any():
+                # the cars that ended at the last step start again instead (their step just taken is dropped)
+                self._reset_cars(np.nonzero(self._ended)[0])
+                rewards[self._ended] = 0.0
+                truncated[self._ended] = False
+            self._ended = truncated.copy()
+            infos = self._infos()
+        elif truncated.any():
             final = final_entries(b.observations(), self._infos(), truncated)
             self._reset_cars(np.nonzero(truncated)[0])
             infos = self._infos()
