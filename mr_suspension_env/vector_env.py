@@ -165,26 +165,27 @@ class MRQuarterCarVectorEnv(VectorEnv):
         truncated = (b.steps >= self.max_episode_steps) & ~terminated
         volts = b._volts[:, 0]  # as applied (zero for the passive car)
         obs = b.observations(self._noise_rng)
-        if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._ended.any():
-            # the cars that ended at the last step start again instead (their step just taken is dropped)
-            idx = np.nonzero(self._ended)[0]
-            self._reset_cars(idx)
-            obs[idx] = b.observations(self._noise_rng)[idx]
-            rewards[idx] = 0.0
-            terminated[idx] = truncated[idx] = False
-            info = self._step_info(np.where(self._ended, b.channel("voltage_filtered"), volts))
-        else:
-            info = self._step_info(volts)
-        done = terminated | truncated
-        if self.autoreset_mode != AutoresetMode.SAME_STEP:
-            self._ended = done
-        elif done.any():
-            idx = np.nonzero(done)[0]
-            final = final_entries(obs, info, done)
+        final = None
+        if self.autoreset_mode == AutoresetMode.SAME_STEP:  # the cars that end now start again now
+            restart = terminated | truncated
+            if restart.any():
+                final = final_entries(obs, self._step_info(volts), restart)
+        elif self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            restart = self._ended  # those that ended at the last step (their step just taken is dropped)
+            if restart.any():
+                rewards[restart] = 0.0
+                terminated[restart] = truncated[restart] = False
+            self._ended = terminated | truncated
+        else:  # DISABLED: the caller resets
+            restart = self._ended  # never set
+        if restart.any():
+            idx = np.nonzero(restart)[0]
             self._reset_cars(idx)
             obs[idx] = b.observations(self._noise_rng)[idx]
             # a new episode's info is its reset's, as the single env's: the voltage there is the filtered one
-            info = self._step_info(np.where(done, b.channel("voltage_filtered"), volts))
+            volts = np.where(restart, b.channel("voltage_filtered"), volts)
+        info = self._step_info(volts)
+        if final is not None:
             info.update(final)
         return obs, rewards, terminated, truncated, info
 

@@ -93,21 +93,24 @@ class MRHalfCarVectorEnv(VectorEnv):
         rewards = b.reward.copy()
         truncated = b.steps >= b.max_steps
         terminated = np.zeros(self.num_envs, dtype=np.bool_)
-        if self.autoreset_mode != AutoresetMode.SAME_STEP:
-            if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._ended.any():
-                # the cars that ended at the last step start again instead (their step just taken is dropped)
-                self._reset_cars(np.nonzero(self._ended)[0])
-                rewards[self._ended] = 0.0
-                truncated[self._ended] = False
+        final = None
+        if self.autoreset_mode == AutoresetMode.SAME_STEP:  # the cars that end now start again now
+            restart = truncated
+            if restart.any():
+                final = final_entries(b.observations(), self._infos(), restart)
+        elif self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            restart = self._ended  # those that ended at the last step (their step just taken is dropped)
+            if restart.any():
+                rewards[restart] = 0.0
+                truncated[restart] = False
             self._ended = truncated.copy()
-            infos = self._infos()
-        elif truncated.any():
-            final = final_entries(b.observations(), self._infos(), truncated)
-            self._reset_cars(np.nonzero(truncated)[0])
-            infos = self._infos()
+        else:  # DISABLED: the caller resets
+            restart = self._ended  # never set
+        if restart.any():
+            self._reset_cars(np.nonzero(restart)[0])
+        infos = self._infos()
+        if final is not None:
             infos.update(final)
-        else:
-            infos = self._infos()
         return b.observations(), rewards, terminated, truncated, infos
 
     def _infos(self) -> dict[str, Any]:
