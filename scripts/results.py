@@ -25,7 +25,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
 # the documents whose blocks are spliced: README and the write-ups it links to for the whole study
-DOCUMENTS = (README, ROOT / "docs" / "learned_controllers.md", ROOT / "docs" / "identification.md")
+DOCUMENTS = (README, *(ROOT / "docs" / f"{name}.md" for name in (
+    "learned_controllers", "identification", "quarter_car_v1", "env_speed", "vehicles")))
 BLOCK = re.compile(r"(<!-- results: (?P<path>\S+) -->\n)(?P<body>.*?)(<!-- /results -->)", re.S)
 MAIN_JOB = "bash scripts/run.sh"
 
