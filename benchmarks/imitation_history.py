@@ -14,7 +14,8 @@ from the car's full state (the damper's z, the road), the held-out error would f
 feels it, which the expert's road futures know (their class and speed) and one step's readings do not tell.
 
 Run: ``.venv/bin/python benchmarks/imitation_history.py [--runs runs/dagger_no_preview_seeds] [--history 1 4 8]
-[--running-rms 1 3] [--out FILE.md]`` (README: ``--out docs/results/imitation_history.md``, then
+[--running-rms 1 3] [--hidden 256 256]
+[--out FILE.md]`` (README: ``--out docs/results/imitation_history.md``, then
 ``scripts/results.py splice``; about 10 min here on one core).
 """
 
@@ -64,8 +65,9 @@ def with_running_rms(obs: np.ndarray, tau: float, dt: float = 0.01) -> np.ndarra
 
 
 def fit_and_score(x: np.ndarray, y: np.ndarray, x_test: np.ndarray, y_test: np.ndarray, epochs: int,
-                  seed: int) -> tuple[float, float]:
-    """Train and held-out MSE (V², the command clipped to the damper's 0–2 V as the policy's is)."""
+                  seed: int, hidden: tuple[int, ...] = (256, 256)) -> tuple[float, float]:
+    """Train and held-out MSE (V², the command clipped to the damper's 0–2 V as the policy's is) of a
+    network with tanh hidden layers of the sizes ``hidden`` (the runs': two of 256)."""
     import torch
 
     torch.set_num_threads(1)
@@ -77,8 +79,11 @@ def fit_and_score(x: np.ndarray, y: np.ndarray, x_test: np.ndarray, y_test: np.n
 
     xt, xv = tensor(x), tensor(x_test)
     yt, yv = torch.as_tensor(y)[:, None], torch.as_tensor(y_test)[:, None]
-    net = torch.nn.Sequential(torch.nn.Linear(x.shape[1], 256), torch.nn.Tanh(), torch.nn.Linear(256, 256),
-                              torch.nn.Tanh(), torch.nn.Linear(256, 1))
+    layers, width = [], x.shape[1]
+    for size in hidden:
+        layers += [torch.nn.Linear(width, size), torch.nn.Tanh()]
+        width = size
+    net = torch.nn.Sequential(*layers, torch.nn.Linear(width, 1))
     opt = torch.optim.Adam(net.parameters(), 1e-3)
     for _ in range(epochs):
         perm = torch.randperm(len(xt))
@@ -101,6 +106,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="also rows with the present reading and its running RMS over TAU seconds")
     parser.add_argument("--held-out", type=int, default=None, help="the seed whose episodes are held out (its last)")
     parser.add_argument("--epochs", type=int, default=30)
+    parser.add_argument("--hidden", type=int, nargs="+", default=[256, 256], metavar="SIZE",
+                        help="the network's hidden layer sizes (the runs' policy: 256 256)")
     parser.add_argument("--out", help="write the table here (markdown)")
     args = parser.parse_args(argv)
     root = Path(args.runs)
@@ -111,6 +118,8 @@ def main(argv: list[str] | None = None) -> int:
     held = seeds[-1] if args.held_out is None else args.held_out
     if held not in seeds or len(seeds) < 2:
         parser.error(f"--held-out {held}: must be one of the set's seeds {seeds}, and the set needs two or more")
+    if any(k < 1 for k in args.hidden):
+        parser.error(f"--hidden {args.hidden}: each layer needs at least one unit")
     if any(k < 1 for k in args.history):
         parser.error(f"--history {args.history}: each must be ≥ 1")
     if not all(np.isfinite(t) and t > 0 for t in args.running_rms):
@@ -126,7 +135,7 @@ def main(argv: list[str] | None = None) -> int:
     for label, features, fit_seed in inputs:
         x = np.concatenate([features(o) for o, _ in train])
         mse_train, mse_test = fit_and_score(x, y, features(data[held][0]), data[held][1].reshape(-1),
-                                            args.epochs, seed=fit_seed)
+                                            args.epochs, seed=fit_seed, hidden=tuple(args.hidden))
         print(f"{label}: train MSE {mse_train:.4f} V², held-out {mse_test:.4f} V²", flush=True)
         share = mse_test / float(np.var(data[held][1]))
         rows.append(f"| {label} | {len(x)} | {mse_train:.4f} | **{mse_test:.4f}** | {100 * share:.1f} % |")
@@ -135,7 +144,8 @@ def main(argv: list[str] | None = None) -> int:
         Path(args.out).write_text(
             f"_Made by `.venv/bin/python {cmd.strip()}` on {dt.date.today().isoformat()}: the labels of `{root}`, "
             f"seeds {', '.join(str(s) for s in seeds if s != held)} fitted, seed {held}'s "
-            f"{len(data[held][1])} episodes held out; {args.epochs} epochs._\n\n"
+            f"{len(data[held][1])} episodes held out; {args.epochs} epochs; hidden layers "
+            f"{' × '.join(str(k) for k in args.hidden)}._\n\n"
             "| last k observations seen | labels fitted | MSE on them (V²) | MSE on the held-out seed (V²) | "
             "of the held-out commands' variance |\n"
             "|---|---|---|---|---|\n" + "\n".join(rows) + "\n")
