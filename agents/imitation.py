@@ -15,6 +15,13 @@ PPO's deterministic action is), with VecNormalize observation statistics of the 
 folder is a PPO run folder: ``evaluate.py``, ``make_controller`` and a later PPO fine-tune load it as
 one. The expert sees the road ahead whatever the task: on ``MRQuarterCarPreview-v0`` the network
 observes it too; on ``MRQuarterCar-v0`` it must act from the sensors alone.
+
+``loss: cost`` weighs the fit by what each error costs the expert: the expert records, with every label,
+its plan's slope g and curvature H in the first command (``PreviewMPC(label_costs=True)``), and the
+network is fitted to ½·MSE + ½·C, where C is the plan's local cost of the error e = π − a (π the network's
+command, a the label): ½·max(−H, 0)·e², plus |g| times the part of e that leaves a bound the label sits at
+(the plan's return falls that way at the rate g), C divided by the mean of max(−H, 0) over the labels so
+that both halves are of a size. The default ``loss: mse`` is the plain fit.
 """
 
 from __future__ import annotations
@@ -45,9 +52,13 @@ from .training import (
 # The keys of a DAgger config section (zoo style, as PPO's): the budget in env steps (n_timesteps, rounded
 # up to whole rounds of n_envs episodes), the network and its fit, the expert's settings.
 DAGGER_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "env_config", "eval_episodes", "policy_kwargs",
-               "expert", "epochs", "batch_size", "learning_rate", "eval_freq", "checkpoint_freq", "running_rms"}
+               "expert", "epochs", "batch_size", "learning_rate", "eval_freq", "checkpoint_freq", "running_rms",
+               "loss"}
+BOUND_TOLERANCE = 1e-6  # V: a label this close to the damper's range's end sits at the bound
+LOSSES = ("mse", "cost")  # the fit: mean squared error, or half of it and half the expert's cost (module doc)
 DEFAULT_EXPERT = {"horizon": PREVIEW_STEPS, "replan": 1, "maxiter": 20}
-DATASET = "dagger_dataset.npz"  # every (observation, expert command) of the run, float32
+DATASET = "dagger_dataset.npz"  # every (observation, expert command) of the run, float32 (loss cost: + slopes,
+# curvatures)
 
 
 def check_dagger(hp: Mapping[str, Any], source: str) -> None:
@@ -68,6 +79,8 @@ def check_dagger(hp: Mapping[str, Any], source: str) -> None:
         PreviewMPC(**{**DEFAULT_EXPERT, **expert})
     except (OracleError, TypeError) as exc:
         raise ConfigError(f"{source}: expert: {exc}") from None
+    if hp.get("loss", "mse") not in LOSSES:
+        raise ConfigError(f"{source}: loss must be one of {', '.join(LOSSES)} for dagger, got {hp['loss']!r}")
     rate = hp.get("learning_rate", 1e-3)
     if isinstance(rate, str):
         raise ConfigError(f"{source}: learning_rate must be a positive number for dagger (Adam's step), got {rate!r}")
@@ -93,33 +106,58 @@ class _Learner:
 
 
 def _collect(setup: RunSetup, cfg: Mapping[str, Any], learner: _Learner | None, seed: int) -> tuple[np.ndarray, ...]:
-    """(observations, expert commands) along ``n_envs`` episodes driven by the expert (learner None) or
-    by the learner, one episode per car."""
+    """(observations, expert commands, the expert plans' slopes and curvatures in their first command)
+    along ``n_envs`` episodes driven by the expert (learner None) or by the learner, one episode per car;
+    the last two zero unless ``loss: cost``."""
     from .mpc import PreviewMPC
 
     venv = vector_env_class(setup.env_id)(setup.n_envs, config=dict(cfg))
     history = run_running_rms(setup.hp, setup.hp.get("env_config"), setup.env_id)  # the dataset's inputs
     try:
         obs, _ = venv.reset(seed=seed)
-        expert = PreviewMPC(**{**DEFAULT_EXPERT, **setup.hp.get("expert", {})})
+        costs = setup.hp.get("loss", "mse") == "cost"
+        expert = PreviewMPC(**{**DEFAULT_EXPERT, **setup.hp.get("expert", {})}, label_costs=costs)
         expert.begin_episodes(venv)
         if learner is not None:
             learner.begin_episodes(venv)
-        xs, ys = [], []
+        xs, ys, gs, hs = [], [], [], []
         for _ in range(venv.max_episode_steps):
             label, _ = expert.predict(obs)
             xs.append(obs.astype(np.float32) if history is None else history(obs))
             ys.append(label.astype(np.float32))
+            gs.append(expert.slopes.copy())
+            hs.append(expert.curvatures.copy())
             action = label if learner is None else learner.predict(obs)[0]
             obs, *_ = venv.step(np.reshape(action, venv.action_space.shape))
     finally:
         venv.close()
-    return np.concatenate(xs), np.concatenate(ys)
+    return np.concatenate(xs), np.concatenate(ys), np.concatenate(gs), np.concatenate(hs)
 
 
-def _fit(setup: RunSetup, cfg: Mapping[str, Any], x: np.ndarray, y: np.ndarray, k: int) -> tuple[_Learner, float]:
+def cost_terms(y: np.ndarray, slopes: np.ndarray, curvatures: np.ndarray, v_min: float,
+               v_max: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The per-label weights of ``loss: cost`` (module docstring): (quadratic weight max(−H, 0), the slope
+    out of the bound the label sits at, its side: +1 at v_min, −1 at v_max, 0 inside), both weights
+    divided by the quadratic one's mean."""
+    w = np.maximum(-curvatures, 0.0)
+    low, high = y <= v_min + BOUND_TOLERANCE, y >= v_max - BOUND_TOLERANCE
+    lin = np.where(low, np.maximum(-slopes, 0.0), np.where(high, np.maximum(slopes, 0.0), 0.0))
+    scale = float(np.mean(w)) if np.mean(w) > 0.0 else 1.0
+    return w / scale, lin / scale, np.where(low, 1.0, np.where(high, -1.0, 0.0))
+
+
+def cost_loss(e, w, lin, side):
+    """½·mean(e²) + ½·mean(C) with C = ½·w·e² + lin·max(side·e, 0) (torch tensors; e = command − label)."""
+    import torch
+
+    return torch.mean(0.5 * e ** 2 + 0.5 * (0.5 * w * e ** 2 + lin * torch.relu(side * e)))
+
+
+def _fit(setup: RunSetup, cfg: Mapping[str, Any], x: np.ndarray, y: np.ndarray, k: int,
+         costs: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[_Learner, float]:
     """A fresh PPO policy (seeded by the run's seed and the round) fitted by mean squared error of its
-    deterministic action to the labels; returns it with the last epoch's mean loss (V²)."""
+    deterministic action to the labels, or with ``costs`` (the labels' slopes and curvatures) by
+    :func:`cost_loss`; returns it with the last epoch's mean loss (V², or the cost loss's)."""
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecNormalize
@@ -139,6 +177,9 @@ def _fit(setup: RunSetup, cfg: Mapping[str, Any], x: np.ndarray, y: np.ndarray, 
     policy = model.policy
     xt = torch.as_tensor(env.normalize_obs(x), dtype=torch.float32)
     yt = torch.as_tensor(y[:, None], dtype=torch.float32)
+    if costs is not None:
+        low, high = float(env.action_space.low[0]), float(env.action_space.high[0])
+        terms = [torch.as_tensor(t, dtype=torch.float32)[:, None] for t in cost_terms(y, *costs, low, high)]
     opt = torch.optim.Adam(policy.parameters(), float(hp.get("learning_rate", 1e-3)))
     batch = int(hp.get("batch_size", 512))
     gen = torch.Generator().manual_seed(setup.seed * 1000 + k)
@@ -150,7 +191,8 @@ def _fit(setup: RunSetup, cfg: Mapping[str, Any], x: np.ndarray, y: np.ndarray, 
         for i in range(0, len(xt), batch):
             b = perm[i: i + batch]
             # SB3's deterministic action (the Gaussian's mean), differentiable: what predict() returns, unclipped
-            loss = torch.mean((policy._predict(xt[b], deterministic=True) - yt[b]) ** 2)
+            e = policy._predict(xt[b], deterministic=True) - yt[b]
+            loss = torch.mean(e ** 2) if costs is None else cost_loss(e, *(t[b] for t in terms))
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -187,24 +229,31 @@ def run_dagger(setup: RunSetup, log: Callable[[str], None] | None = None) -> dic
     start = time.perf_counter()
     xs: list[np.ndarray] = []
     ys: list[np.ndarray] = []
+    gs: list[np.ndarray] = []
+    hs: list[np.ndarray] = []
+    weighted = hp.get("loss", "mse") == "cost"
     learner = None
     best, history, curve = -math.inf, [], []
     with InterruptFlag() as stop:  # Ctrl-C: stop after the round under way (the first round always ends)
         for k in range(rounds):
             if stop.requested:
                 break
-            xn, yn = _collect(setup, cfg, learner, round_seed(setup.seed, k))
+            xn, yn, gn, hn = _collect(setup, cfg, learner, round_seed(setup.seed, k))
             xs.append(xn)
             ys.append(yn)
+            gs.append(gn)
+            hs.append(hn)
             x, y = np.concatenate(xs), np.concatenate(ys)  # every label so far: DAgger's aggregate
-            learner, loss = _fit(setup, cfg, x, y, k)
+            costs = (np.concatenate(gs), np.concatenate(hs)) if weighted else None
+            learner, loss = _fit(setup, cfg, x, y, k, costs)
             returns = episode_returns(learner, cfg, setup.eval_episodes, VALIDATION_SEED)
             value = float(np.mean(returns))
             curve.append(returns)
             history.append({"round": k, "labels": len(x), "loss": loss, "validation_return": value,
                             "seconds": time.perf_counter() - start})
             if log is not None:
-                log(f"dagger round {k}: {len(x)} labels, loss {loss:.4f} V², validation return {value:.1f}")
+                log(f"dagger round {k}: {len(x)} labels, loss {loss:.4f}{'' if weighted else ' V²'}, validation "
+                    f"return {value:.1f}")
             if value > best:
                 best = value
                 _atomic_save(learner.model.save, run / "best_model.zip")
@@ -214,7 +263,8 @@ def run_dagger(setup: RunSetup, log: Callable[[str], None] | None = None) -> dic
     (run / "evaluations").mkdir(exist_ok=True)
     np.savez(run / "evaluations" / "evaluations.npz", timesteps=np.array([h["labels"] for h in history]),
              results=np.array(curve), ep_lengths=np.full((len(history), setup.eval_episodes), steps))
-    np.savez_compressed(run / DATASET, observations=x, commands=y)
+    extra = {"slopes": costs[0], "curvatures": costs[1]} if weighted else {}
+    np.savez_compressed(run / DATASET, observations=x, commands=y, **extra)
     summary = json.loads((run / "run_info.json").read_text())
     summary.update({"num_timesteps": len(x), "rounds": history, "wall_seconds": time.perf_counter() - start,
                     "interrupted": len(history) < rounds, "stopped_early": False, "best_validation_return": best})

@@ -30,6 +30,12 @@ their future, so it plans as if it will adapt perfectly and does worse than one 
 (``benchmarks/mpc_horizon.py``). ``futures="principal"`` draws the futures as the leading shapes of the
 road's increments instead of random windows (:class:`RoadFutures`): no sampling noise from one plan to
 the next, and with 8 of them the hedge beats 32 random ones.
+
+``label_costs=True`` also records, at every plan, what a different first command would cost the plan:
+:attr:`slopes` and :attr:`curvatures`, the slope and curvature of the planned (mean) return in the first
+command with the rest of the plan held, from the return's exact gradient at the planned first command ±
+``LABEL_COST_STEP`` (one-sided at a bound). The commands are unchanged; DAgger's cost-weighted loss reads
+them (``agents.imitation``, ``loss: cost``).
 """
 
 from __future__ import annotations
@@ -45,6 +51,7 @@ from .road_futures import FUTURES, RoadFutures
 
 # the road ahead as it is; the present height held (no preview); sampled futures (no preview)
 ROAD_MODELS = ("preview", "hold", "scenarios")
+LABEL_COST_STEP = 0.05  # V: the first command's step either side of the plan's for its slope and curvature
 
 
 class PreviewMPC:
@@ -60,7 +67,8 @@ class PreviewMPC:
     observation_config: Mapping[str, Any] = {}
 
     def __init__(self, horizon: int = 50, replan: int = 1, maxiter: int = 20, road: str = "preview",
-                 scenarios: int = 8, recourse: bool = False, seed: int = 0, futures: str = "sampled") -> None:
+                 scenarios: int = 8, recourse: bool = False, seed: int = 0, futures: str = "sampled",
+                 label_costs: bool = False) -> None:
         for name, value in (("horizon", horizon), ("replan", replan), ("maxiter", maxiter),
                             ("scenarios", scenarios)):
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
@@ -78,6 +86,10 @@ class PreviewMPC:
             raise OracleError(f"mpc futures must be one of {', '.join(FUTURES)}, got {futures!r}")
         if futures != "sampled" and road != "scenarios":
             raise OracleError(f"mpc futures {futures!r} shape the road futures of road 'scenarios', got road {road!r}")
+        if label_costs and (recourse or replan != 1):  # a cost for every label: a plan at every step, one tail
+            raise OracleError(f"mpc label costs need a plan every step (replan 1) and one tail for all futures (no "
+                              f"recourse), got replan {replan}, recourse {recourse}")
+        self.label_costs = bool(label_costs)
         self.horizon, self.replan, self.maxiter, self.road = int(horizon), int(replan), int(maxiter), road
         self.scenarios, self.recourse, self.seed, self.kind = int(scenarios), bool(recourse), int(seed), futures
         suffix = {"preview": "", "hold": "-hold",
@@ -97,6 +109,8 @@ class PreviewMPC:
         self.age = np.full(n, self.replan)  # steps since each car's last plan: plan at the first step
         self.rng = np.random.default_rng(self.seed)
         self.futures: dict[int, RoadFutures] = {}  # car → the sampler of its road's futures
+        self.slopes = np.zeros(n)  # label_costs: each car's last plan's slope and curvature in its first command
+        self.curvatures = np.zeros(n)
 
     def _futures(self, i: int, road: np.ndarray) -> np.ndarray:
         """Sampled futures of car i's road over the horizon ``road`` (from its present height road[0])."""
@@ -106,9 +120,10 @@ class PreviewMPC:
         return self.futures[i].sample(float(road[0]), road.size, 0.5 * self.venv.batch.h)
 
     def _ascend_futures(self, state: np.ndarray, futures: np.ndarray, x0: np.ndarray,
-                        zi: np.ndarray | None) -> np.ndarray:
+                        zi: np.ndarray | None) -> tuple[np.ndarray, Any]:
         """The plan (h,) maximising the mean return over the futures: its first command common to all,
-        then each future's own tail (``recourse``) or one tail for all; the tails' mean is returned."""
+        then each future's own tail (``recourse``) or one tail for all; the tails' mean is returned, with
+        the objective it maximised."""
         s, h = futures.shape[0], x0.size
         tails = s if self.recourse else 1
 
@@ -124,7 +139,7 @@ class PreviewMPC:
 
         v0 = np.concatenate((x0[:1], np.tile(x0[1:], tails)))
         x = self.model.ascend_objective(mean_return, v0, self._options).x
-        return np.concatenate((x[:1], x[1:].reshape(tails, h - 1).mean(axis=0)))
+        return np.concatenate((x[:1], x[1:].reshape(tails, h - 1).mean(axis=0))), mean_return
 
     def _plan(self, i: int) -> None:
         b = self.venv.batch
@@ -142,12 +157,28 @@ class PreviewMPC:
         # the previous plan shifted on by the steps it was used, its last command held
         x0 = np.clip(np.concatenate([self.plans[i, self.age[i]:], np.full(self.age[i], self.plans[i, -1])])[:h], lo, hi)
         if self.road == "scenarios":
-            x = self._ascend_futures(state, self._futures(i, road), x0, zi)
+            x, objective = self._ascend_futures(state, self._futures(i, road), x0, zi)
         else:
             x = self.model.ascend(state, road, x0, zi, self._options).x
+            objective = lambda v: self.model.value_and_gradient(state, road, v, zi)  # noqa: E731
+        if self.label_costs:
+            self.slopes[i], self.curvatures[i] = self._first_command_cost(objective, x)
         self.plans[i, :h] = x
         self.plans[i, h:] = x[-1]
         self.age[i] = 0
+
+    def _first_command_cost(self, objective, x: np.ndarray) -> tuple[float, float]:
+        """(slope, curvature) of ``objective``'s value in the plan x's first command, the rest held: the
+        mean and the difference quotient of its exact gradient there at ± ``LABEL_COST_STEP``, kept inside
+        the damper's range."""
+        lo = max(x[0] - LABEL_COST_STEP, self.model.v_min)
+        hi = min(x[0] + LABEL_COST_STEP, self.model.v_max)
+        ends = []
+        for a in (lo, hi):
+            v = x.copy()
+            v[0] = a
+            ends.append(objective(v)[1][0])
+        return 0.5 * (ends[0] + ends[1]), (ends[1] - ends[0]) / (hi - lo)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         if self.venv is None:

@@ -121,6 +121,7 @@ def test_dagger_seed_sets_on_the_preview_task_are_evaluated_with_its_observation
     ({"learning_rate": "lin_1e-3"}, "learning_rate must be a positive number for dagger"),
     ({"epochs": 0}, "epochs must be a positive integer"),
     ({"normalize": False}, "normalize must be true for dagger"),
+    ({"loss": "huber"}, "loss must be one of mse, cost for dagger, got 'huber'"),
     ({"env_config": {"observation": {"preview_steps": -1}}},
      "env_config: config 'observation.preview_steps' must be a non-negative integer"),
 ])
@@ -205,3 +206,82 @@ def test_ctrl_c_ends_dagger_after_the_round_under_way_and_keeps_its_best(tmp_pat
     assert _validation_return(run)[0] == pytest.approx(info["best_validation_return"], rel=1e-9)
     with np.load(run / "evaluations" / "evaluations.npz") as data:
         assert data["results"].shape == (1, 2)
+
+
+def test_the_cost_loss_charges_an_error_what_the_experts_plan_says_it_costs():
+    """½·e² + ½·(½·w·e² + slope out of a bound): a label at the lower bound whose plan loses return as the
+    command rises is charged for rising, linearly, and below the bound (clipped away in use) only
+    quadratically; inside the range only the curvature counts."""
+    import torch
+
+    from agents.imitation import cost_loss, cost_terms
+
+    y = np.array([0.0, 1.0, 2.0])
+    w, lin, side = cost_terms(y, slopes=np.array([-3.0, 0.5, 2.0]), curvatures=np.array([-2.0, -4.0, 0.5]),
+                              v_min=0.0, v_max=2.0)
+    np.testing.assert_allclose(w, [1.0, 2.0, 0.0])  # max(−H, 0) over its mean 2
+    np.testing.assert_allclose(lin, [1.5, 0.0, 1.0])  # the slope out of the bound (none inside), over 2
+    np.testing.assert_allclose(side, [1.0, 0.0, -1.0])
+
+    def charged(j, e):
+        t = [torch.tensor([[float(a[j])]]) for a in (w, lin, side)]
+        return float(cost_loss(torch.tensor([[e]]), *t))
+
+    assert charged(0, 0.0) == charged(1, 0.0) == charged(2, 0.0) == 0.0
+    assert charged(0, 0.1) == pytest.approx(0.5 * 0.01 + 0.5 * (0.5 * 1.0 * 0.01 + 1.5 * 0.1))
+    assert charged(0, -0.1) == pytest.approx(0.5 * 0.01 + 0.5 * 0.5 * 0.01)
+    assert charged(2, -0.1) == pytest.approx(0.5 * 0.01 + 0.5 * 0.1)  # leaving the upper bound downwards
+    assert charged(1, 0.1) == pytest.approx(charged(1, -0.1))
+
+
+def test_label_costs_leave_the_experts_commands_alone_and_measure_its_plan():
+    """PreviewMPC(label_costs=True) commands bit for bit as without; its slope is the planned return's
+    secant over the first command's step (measured: within 7 % at a bound), and a plan at the lower bound
+    loses return as the first command rises."""
+    from agents.mpc import LABEL_COST_STEP, PreviewMPC
+    from mr_suspension_env.vector_env import MRQuarterCarVectorEnv
+
+    runs = {}
+    for costs in (False, True):
+        venv = MRQuarterCarVectorEnv(2, config={"episode_duration": 0.3})
+        obs, _ = venv.reset(seed=3)
+        mpc = PreviewMPC(horizon=6, maxiter=4, label_costs=costs)
+        mpc.begin_episodes(venv)
+        commands, slopes, curvatures, checks = [], [], [], []
+        for _ in range(20):
+            b = venv.batch
+            state, off = b.states[0].copy(), int(b.offsets[0])
+            action, _ = mpc.predict(obs)
+            commands.append(action.copy())
+            if costs:
+                slopes.append(mpc.slopes.copy())
+                curvatures.append(mpc.curvatures.copy())
+                h = min(mpc.horizon, (b.buf_len - 1 - off) // (2 * b.m))
+                plan = mpc.plans[0, :h].copy()
+                road = b.road_buf[0, off: off + 2 * b.m * h + 1]
+                lo, hi = max(plan[0] - LABEL_COST_STEP, 0.0), min(plan[0] + LABEL_COST_STEP, 2.0)
+                ends = [mpc.model.value_and_gradient(state, road, np.r_[a, plan[1:]])[0] for a in (lo, hi)]
+                checks.append(((ends[1] - ends[0]) / (hi - lo), plan[0]))
+            obs, *_ = venv.step(action.reshape(2, 1))
+        runs[costs] = np.array(commands)
+    np.testing.assert_array_equal(runs[False], runs[True])
+    slopes, curvatures = np.array(slopes)[:, 0], np.array(curvatures)[:, 0]
+    assert np.isfinite(slopes).all() and np.isfinite(curvatures).all() and np.abs(slopes).max() > 0
+    for (secant, first), g, hc in zip(checks, slopes, curvatures, strict=True):
+        # the mean of the end slopes against the secant: equal for a quadratic; at a bound (most labels) within
+        # a tenth of the slope, inside the range both near 0 beside what the curvature charges over the step
+        assert abs(secant - g) <= 0.1 * abs(g) + 0.2 * abs(hc) * LABEL_COST_STEP + 1e-4
+        if first == 0.0:
+            assert g <= 1e-6  # at the lower bound only because rising would cost return
+
+
+def test_a_cost_weighted_dagger_run_keeps_the_experts_costs_with_its_labels(tmp_path):
+    res = train_cli("--algo", "dagger", "--env-id", PREVIEW, "--config", str(_config(tmp_path, loss="cost")),
+                    "--run-dir", str(tmp_path / "r"))
+    assert res.returncode == 0, res.stderr
+    data = np.load(tmp_path / "r" / "dagger_dataset.npz")
+    assert set(data.files) == {"observations", "commands", "slopes", "curvatures"}
+    assert data["slopes"].shape == data["commands"].shape == (400,) and np.isfinite(data["curvatures"]).all()
+    value, info = _validation_return(tmp_path / "r")
+    assert info["hyperparameters"]["loss"] == "cost"
+    assert value == pytest.approx(info["best_validation_return"], rel=1e-9)

@@ -303,3 +303,7 @@ def test_the_no_preview_dagger_ablation_is_dagger_yml_with_the_hedging_expert():
     assert {k: v for k, v in principal.items() if ablation.get(k) != v} == {
         "expert": {**ablation["expert"], "futures": "principal"}}
     check_dagger(principal, "dagger_no_preview_principal.yml")
+    cost = load_hyperparameters("dagger", ROOT / "configs/ablations/dagger_principal_cost.yml",
+                                env_id="MRQuarterCar-v0")
+    assert {k: v for k, v in cost.items() if principal.get(k) != v} == {"loss": "cost"}
+    check_dagger(cost, "dagger_principal_cost.yml")
