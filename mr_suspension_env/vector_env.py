@@ -165,19 +165,10 @@ class MRQuarterCarVectorEnv(VectorEnv):
         truncated = (b.steps >= self.max_episode_steps) & ~terminated
         volts = b._volts[:, 0]  # as applied (zero for the passive car)
         obs = b.observations(self._noise_rng)
+        restart, self._ended = autoreset_cars(self.autoreset_mode, self._ended, rewards, terminated, truncated)
         final = None
-        if self.autoreset_mode == AutoresetMode.SAME_STEP:  # the cars that end now start again now
-            restart = terminated | truncated
-            if restart.any():
-                final = final_entries(obs, self._step_info(volts), restart)
-        elif self.autoreset_mode == AutoresetMode.NEXT_STEP:
-            restart = self._ended  # those that ended at the last step (their step just taken is dropped)
-            if restart.any():
-                rewards[restart] = 0.0
-                terminated[restart] = truncated[restart] = False
-            self._ended = terminated | truncated
-        else:  # DISABLED: the caller resets
-            restart = self._ended  # never set
+        if self.autoreset_mode == AutoresetMode.SAME_STEP and restart.any():
+            final = final_entries(obs, self._step_info(volts), restart)
         if restart.any():
             idx = np.nonzero(restart)[0]
             self._reset_cars(idx)
@@ -229,6 +220,21 @@ def autoreset_mode_of(mode: AutoresetMode | str) -> AutoresetMode:
     except ValueError:
         names = ", ".join(f"AutoresetMode.{m.name} ({m.value!r})" for m in AutoresetMode)
         raise ValueError(f"autoreset_mode must be one of {names}, got {mode!r}") from None
+
+
+def autoreset_cars(mode: AutoresetMode, ended: np.ndarray, rewards: np.ndarray, terminated: np.ndarray,
+                   truncated: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(the cars to restart now, the cars to restart at the next step) after a step, by autoreset ``mode``:
+    ``SAME_STEP`` those that ended now; ``NEXT_STEP`` those that ended at the last step (``ended``), whose
+    step just taken is dropped in place (reward 0, not terminated, not truncated); ``DISABLED`` none."""
+    if mode == AutoresetMode.SAME_STEP:
+        return terminated | truncated, ended
+    if mode == AutoresetMode.NEXT_STEP:
+        restart = ended.copy()
+        rewards[restart] = 0.0
+        terminated[restart] = truncated[restart] = False
+        return restart, terminated | truncated
+    return np.zeros_like(ended), ended  # DISABLED: the caller resets
 
 
 def final_entries(obs: np.ndarray, info: dict[str, Any], done: np.ndarray) -> dict[str, Any]:

@@ -26,7 +26,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 from ..fast_box import FastBox
 from ..simulate import SimulationDiverged
-from ..vector_env import autoreset_mode_of, final_entries, reset_arguments
+from ..vector_env import autoreset_cars, autoreset_mode_of, final_entries, reset_arguments
 from .batch import VehicleBatch, check_actions, clip_voltages
 from .config import merge_vehicle_config, vehicle_defaults
 from .params import FullCarParams, HalfCarParams
@@ -93,19 +93,10 @@ class MRHalfCarVectorEnv(VectorEnv):
         rewards = b.reward.copy()
         truncated = b.steps >= b.max_steps
         terminated = np.zeros(self.num_envs, dtype=np.bool_)
+        restart, self._ended = autoreset_cars(self.autoreset_mode, self._ended, rewards, terminated, truncated)
         final = None
-        if self.autoreset_mode == AutoresetMode.SAME_STEP:  # the cars that end now start again now
-            restart = truncated
-            if restart.any():
-                final = final_entries(b.observations(), self._infos(), restart)
-        elif self.autoreset_mode == AutoresetMode.NEXT_STEP:
-            restart = self._ended  # those that ended at the last step (their step just taken is dropped)
-            if restart.any():
-                rewards[restart] = 0.0
-                truncated[restart] = False
-            self._ended = truncated.copy()
-        else:  # DISABLED: the caller resets
-            restart = self._ended  # never set
+        if self.autoreset_mode == AutoresetMode.SAME_STEP and restart.any():
+            final = final_entries(b.observations(), self._infos(), restart)
         if restart.any():
             self._reset_cars(np.nonzero(restart)[0])
         infos = self._infos()
