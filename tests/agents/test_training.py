@@ -288,7 +288,7 @@ def test_the_discount_ablation_is_ppo_yml_with_another_gamma_and_preview_ppo_sha
     assert {k: v for k, v in noise.items() if shipped.get(k) != v} == {"env_config": evaluated_with}
 
 
-def test_the_no_preview_dagger_ablation_is_dagger_yml_with_the_hedging_expert():
+def test_the_no_preview_dagger_ablations_each_change_only_what_they_are_named_for():
     from agents.imitation import check_dagger
     from agents.training import load_hyperparameters
 
@@ -307,3 +307,9 @@ def test_the_no_preview_dagger_ablation_is_dagger_yml_with_the_hedging_expert():
                                 env_id="MRQuarterCar-v0")
     assert {k: v for k, v in cost.items() if principal.get(k) != v} == {"loss": "cost"}
     check_dagger(cost, "dagger_principal_cost.yml")
+    rms = load_hyperparameters("dagger", ROOT / "configs/ablations/dagger_principal_rms.yml", env_id="MRQuarterCar-v0")
+    assert {k: v for k, v in rms.items() if principal.get(k) != v} == {"running_rms": [3.0]}
+    both = load_hyperparameters("dagger", ROOT / "configs/ablations/dagger_principal_cost_rms.yml",
+                                env_id="MRQuarterCar-v0")
+    assert {k: v for k, v in both.items() if cost.get(k) != v} == {"running_rms": [3.0]}
+    check_dagger(both, "dagger_principal_cost_rms.yml")
