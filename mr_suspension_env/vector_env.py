@@ -230,10 +230,9 @@ def autoreset_cars(mode: AutoresetMode, ended: np.ndarray, rewards: np.ndarray, 
     if mode == AutoresetMode.SAME_STEP:
         return terminated | truncated, ended
     if mode == AutoresetMode.NEXT_STEP:
-        restart = ended.copy()
-        rewards[restart] = 0.0
-        terminated[restart] = truncated[restart] = False
-        return restart, terminated | truncated
+        rewards[ended] = 0.0  # ended itself is returned as the restarts: the new ended is a fresh array
+        terminated[ended] = truncated[ended] = False
+        return ended, terminated | truncated
     return np.zeros_like(ended), ended  # DISABLED: the caller resets
 
 

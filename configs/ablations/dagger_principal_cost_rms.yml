@@ -1,7 +1,7 @@
 # The cost-weighted students of configs/ablations/dagger_principal_cost.yml reading the sensors' running RMS over
 # 3 s as well (configs/ablations/dagger_principal_rms.yml's input): the two levers that each raised the unseen roads,
 # together (docs/learned_controllers.md).
-# `python train.py --algo dagger --env-id MRQuarterCar-v0 --config configs/ablations/dagger_principal_cost_rms.yml --seeds 0 1 --run-dir runs/dagger_principal_cost_rms_seeds`
+# `python train.py --algo dagger --env-id MRQuarterCar-v0 --config configs/ablations/dagger_principal_cost_rms.yml --seeds 0 1 2 3 --run-dir runs/dagger_principal_cost_rms_seeds` (seeds 0-3 run so far)
 default:
   policy: MlpPolicy
   normalize: true
