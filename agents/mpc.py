@@ -29,7 +29,9 @@ cannot depend on which future comes), then a tail of commands per future. The tr
 their future, so it plans as if it will adapt perfectly and does worse than one plan for all
 (``benchmarks/mpc_horizon.py``). ``futures="principal"`` draws the futures as the leading shapes of the
 road's increments instead of random windows (:class:`RoadFutures`): no sampling noise from one plan to
-the next, and with 8 of them the hedge beats 32 random ones.
+the next, and with 8 of them the hedge beats 32 random ones. ``futures="conditioned"`` conditions those
+shapes and their centre on the road the car has just driven (its last 100 ms, from the car's own road:
+causal information, which a controller without preview reads from its wheel; :class:`RoadFutures`).
 
 ``label_costs=True`` also records, at every plan, what a different first command would cost the plan:
 :attr:`slopes` and :attr:`curvatures`, the slope and curvature of the planned (mean) return in the first
@@ -47,7 +49,7 @@ from typing import Any
 import numpy as np
 
 from .oracle import OracleError, ReturnModel
-from .road_futures import FUTURES, RoadFutures
+from .road_futures import FUTURES, PAST_SAMPLES, RoadFutures
 
 # the road ahead as it is; the present height held (no preview); sampled futures (no preview)
 ROAD_MODELS = ("preview", "hold", "scenarios")
@@ -60,7 +62,7 @@ class PreviewMPC:
     road height held (``"hold"``: no preview) or ``scenarios`` sampled road futures (``"scenarios"``:
     no preview, re-planned every step, ``recourse`` as in the module's docstring, the futures drawn from
     ``seed`` as random windows, or ``futures="principal"``: the road increments' leading shapes,
-    :class:`RoadFutures`). Call :meth:`begin_episodes` with the vector env (``rollout.run_episodes`` does) before
+    ``"conditioned"``: those given the road's last 100 ms, :class:`RoadFutures`). Call :meth:`begin_episodes` with the vector env (``rollout.run_episodes`` does) before
     :meth:`predict`."""
 
     damper = "mr"
@@ -94,7 +96,7 @@ class PreviewMPC:
         self.scenarios, self.recourse, self.seed, self.kind = int(scenarios), bool(recourse), int(seed), futures
         suffix = {"preview": "", "hold": "-hold",
                   "scenarios": f"-scenarios{self.scenarios}" + ("-tree" if self.recourse else "")
-                  + ("-principal" if futures == "principal" else "")}[road]
+                  + ("" if futures == "sampled" else f"-{futures}")}[road]
         self.name = f"mpc-H{self.horizon}" + (f"-every{self.replan}" if self.replan > 1 else "") + suffix
         self._options = {"maxiter": self.maxiter, "ftol": 1e-10, "gtol": 1e-8}  # each plan's L-BFGS-B run
         self.venv = None
@@ -117,7 +119,13 @@ class PreviewMPC:
         own = self.venv.batch.roads[i]
         if i not in self.futures or self.futures[i].road is not own:
             self.futures[i] = RoadFutures(own, self.scenarios, self.rng, self.kind)
-        return self.futures[i].sample(float(road[0]), road.size, 0.5 * self.venv.batch.h)
+        dt = 0.5 * self.venv.batch.h
+        past = None
+        if self.kind == "conditioned":  # the road's last heights before now, on the buffer's grid
+            b = self.venv.batch
+            now = float(b.buf_t0[i]) + int(b.offsets[i]) * dt
+            past = own.samples(now - PAST_SAMPLES * dt, dt, PAST_SAMPLES)
+        return self.futures[i].sample(float(road[0]), road.size, dt, past)
 
     def _ascend_futures(self, state: np.ndarray, futures: np.ndarray, x0: np.ndarray,
                         zi: np.ndarray | None) -> tuple[np.ndarray, Any]:

@@ -16,9 +16,15 @@ from mr_suspension_env.threads import one_blas_thread
 
 from .oracle import OracleError
 
-# how the futures are drawn: random windows of other roads, or the principal shapes of their increments
-FUTURES = ("sampled", "principal")
+# how the futures are drawn: random windows of other roads, the principal shapes of their increments, or
+# those shapes conditioned on the road just driven
+FUTURES = ("sampled", "principal", "conditioned")
 COVARIANCE_WINDOWS = 512  # windows of other roads that estimate the increments' covariance ("principal")
+# "conditioned": the road's last samples the futures are conditioned on (100 ms on the kernel's 2.5 ms grid;
+# 10 and 50 ms of it gave the planner 1.2 and 0.3 points less over the law: docs/learned_controllers.md), and
+# the windows that estimate the joint moment of past and future (more than "principal": the past adds columns)
+PAST_SAMPLES = 40
+CONDITIONED_WINDOWS = 2048
 
 
 class RoadFutures:
@@ -35,7 +41,17 @@ class RoadFutures:
     covariance of the increments over the horizon (estimated once from ``COVARIANCE_WINDOWS`` windows of
     those roads): the pairs' mean and covariance are those of the road's increments in the K leading
     directions (a sigma-point set; on ISO 8608 roads 4 directions hold ~96 % of the variance over a
-    25-step horizon), without the sampling noise a few random windows carry from one plan to the next."""
+    25-step horizon), without the sampling noise a few random windows carry from one plan to the next.
+
+    ``kind="conditioned"``: the same sigma-point set for the increments' distribution given the road's
+    last ``PAST_SAMPLES`` heights (a causal controller has driven them; :meth:`sample` takes them): about
+    the conditional mean Σ_fp·Σ_pp⁻¹·(past − present), in the leading directions of the conditional
+    moment Σ_ff − Σ_fp·Σ_pp⁻¹·Σ_pf, from the joint second moment of ``CONDITIONED_WINDOWS`` windows of
+    the same other roads. The ISO 8608 profiles are band-limited and interpolated, so their increments
+    are not a random walk's at short range: on the suite's roads 50 ms of the past explain 6–24 % of the
+    variance of the increments over a 25-step horizon (100 ms: 10–27 %; the more the slower the car), and
+    nearly all of it over the next 10 ms: the road's present trend, which the unconditioned shapes
+    centre away."""
 
     def __init__(self, road: Any, count: int, rng: np.random.Generator, kind: str = "sampled") -> None:
         if kind not in FUTURES:
@@ -53,6 +69,7 @@ class RoadFutures:
         # windows, cut short), so the horizon's last steps cost no new windows
         self._moment: tuple[tuple[int, float], np.ndarray] | None = None
         self._shapes: dict[tuple[int, float], np.ndarray] = {}
+        self._gains: dict[tuple[int, float], np.ndarray] = {}  # "conditioned": Σ_fp·Σ_pp⁻¹ per window length
         self.pairs = (count + 1) // 2
         self.roads: list[ISO8608Road] = []
         self.bank: ISO8608BankRoad | None = None
@@ -71,17 +88,32 @@ class RoadFutures:
 
     def _principal(self, n: int, dt: float) -> np.ndarray:
         """(K, n): √(K·λ_k)·φ_k for the K leading eigenpairs of the increments' second moment over n
-        samples: the leading n × n block of the moment over the longest window (estimated once, from
-        ``COVARIANCE_WINDOWS`` windows; again only for a longer window or another dt)."""
+        samples ("conditioned": their conditional moment given the past): from the leading block of the
+        moment over the longest window (estimated once, from ``COVARIANCE_WINDOWS`` windows, or
+        ``CONDITIONED_WINDOWS`` of the past and the future; again only for a longer window or another
+        dt). A shorter window's conditional moment and gain are the leading blocks' too: a Gaussian's
+        marginal of its conditional is the conditional of its marginal."""
         if (n, dt) in self._shapes:
             return self._shapes[n, dt]
+        past = PAST_SAMPLES if self.kind == "conditioned" else 0
         if self._moment is None or self._moment[0][1] != dt or self._moment[0][0] < n:
-            x = np.stack([self._window(j % self.pairs, n, dt) for j in range(COVARIANCE_WINDOWS)])
-            x -= x[:, :1]
-            self._moment = ((n, dt), x.T @ x / COVARIANCE_WINDOWS)  # mean zero: the futures come in mirrored pairs
-            self._shapes = {}
+            count = CONDITIONED_WINDOWS if past else COVARIANCE_WINDOWS
+            x = np.stack([self._window(j % self.pairs, past + n, dt) for j in range(count)])
+            x -= x[:, past: past + 1]  # increments from the present height (the past's are below it)
+            self._moment = ((n, dt), x.T @ x / count)  # mean zero: the futures come in mirrored pairs
+            self._shapes, self._gains = {}, {}
+        moment = self._moment[1]
+        future = moment[past: past + n, past: past + n]
         with one_blas_thread():
-            lam, phi = np.linalg.eigh(self._moment[1][:n, :n])
+            if past:
+                cross, own = moment[past: past + n, :past], moment[:past, :past]
+                # a smooth road's close samples are nearly collinear: a ridge of 1e-10 of the mean variance
+                # keeps the solve well posed without moving the gain
+                ridge = 1e-10 * np.trace(own) / past * np.eye(past)
+                gain = np.linalg.solve(own + ridge, cross.T).T
+                self._gains[n, dt] = gain
+                future = future - gain @ cross.T
+            lam, phi = np.linalg.eigh(future)
         k = self.pairs
         # An increment's first sample is 0, so a short window (the horizon's last steps) has at most n − 1
         # directions; the pairs then cycle over them, each direction's amplitude shared so it keeps its
@@ -93,11 +125,17 @@ class RoadFutures:
         self._shapes[n, dt] = np.sqrt(share * lead)[:, None] * phi[:, ::-1][:, :dirs].T[use]
         return self._shapes[n, dt]
 
-    def sample(self, present: float, n: int, dt: float) -> np.ndarray:
+    def sample(self, present: float, n: int, dt: float, past: np.ndarray | None = None) -> np.ndarray:
         """(count, n) heights at dt intervals, each future from ``present``; rows 2j and 2j + 1 mirror
-        each other about it."""
+        each other about it ("conditioned": about the conditional mean given ``past``, the road's last
+        ``PAST_SAMPLES`` heights before ``present`` at the same dt, which it needs)."""
         out = np.empty((2 * self.pairs, n))
-        shapes = self._principal(n, dt) if self.kind == "principal" else None
+        shapes = self._principal(n, dt) if self.kind != "sampled" else None
+        if self.kind == "conditioned":
+            if past is None or np.shape(past) != (PAST_SAMPLES,):
+                raise OracleError(f"mpc futures 'conditioned' need the road's last {PAST_SAMPLES} heights, got "
+                                  f"{None if past is None else np.shape(past)}")
+            present = present + self._gains[n, dt] @ (np.asarray(past, dtype=float) - present)
         for k in range(self.pairs):
             if shapes is None:
                 x = self._window(k, n, dt)
