@@ -37,8 +37,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mpc-tree", action="store_true", help="with --mpc-road scenarios: a tail of commands per "
                    "future after one first command, instead of one plan for all")
     p.add_argument("--mpc-futures", choices=FUTURES, default="sampled", help="with --mpc-road scenarios: the "
-                   "futures as random windows of other roads (default) or the road increments' principal shapes "
-                   "(row mpc-H<n>-scenarios<N>-principal)")
+                   "futures as random windows of other roads (default), the road increments' principal shapes "
+                   "(row mpc-H<n>-scenarios<N>-principal) or those given the road's last 100 ms "
+                   "(conditioned; row ...-conditioned)")
     p.add_argument("--oracle-cache", default="default", help="folder of the oracle's cached optima (policy "
                    "'oracle'; default $MR_SUSPENSION_CACHE/oracle or ~/.cache/mr-suspension-env/oracle); "
                    "'none': no cache")

@@ -62,8 +62,8 @@ class PreviewMPC:
     road height held (``"hold"``: no preview) or ``scenarios`` sampled road futures (``"scenarios"``:
     no preview, re-planned every step, ``recourse`` as in the module's docstring, the futures drawn from
     ``seed`` as random windows, or ``futures="principal"``: the road increments' leading shapes,
-    ``"conditioned"``: those given the road's last 100 ms, :class:`RoadFutures`). Call :meth:`begin_episodes` with the vector env (``rollout.run_episodes`` does) before
-    :meth:`predict`."""
+    ``"conditioned"``: those given the road's last 100 ms, :class:`RoadFutures`). Call
+    :meth:`begin_episodes` with the vector env (``rollout.run_episodes`` does) before :meth:`predict`."""
 
     damper = "mr"
     observation_config: Mapping[str, Any] = {}

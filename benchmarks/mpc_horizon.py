@@ -16,7 +16,8 @@ seed set: one row per training seed), so a learner can be set beside the planner
 leaves out the MPC rows (minutes instead of the better part of an hour); ``--planners`` adds no-preview
 planners over sampled futures with other settings, each ``futures=N[,horizon=H][,maxiter=M][,draw=D]``
 (how far the causal planner goes with more futures, a longer horizon, more iterations per plan, or its
-futures drawn as the road increments' principal shapes, ``draw=principal``, instead of random windows).
+futures drawn as the road increments' principal shapes, ``draw=principal``, instead of random windows,
+or those shapes given the road just driven, ``draw=conditioned``).
 
 Run: ``.venv/bin/python benchmarks/mpc_horizon.py [--model v0|v1] [--policies NAME ...] [--no-mpc] [--out
 FILE.md]`` (README: ``--out docs/results/mpc_horizon.md``; the learners beside their experts: ``--no-mpc
@@ -105,7 +106,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--planners", nargs="*", type=planner_spec, default=[],
                    metavar="futures=N[,horizon=H][,maxiter=M][,draw=D]",
                    help="more no-preview planners over N road futures (one plan for all), drawn as random windows "
-                        "(draw=sampled) or the road increments' principal shapes (draw=principal)")
+                        "(draw=sampled), the road increments' principal shapes (draw=principal) or those given the "
+                        "road's last 100 ms (draw=conditioned)")
     p.add_argument("--out", help="write the README table (Markdown) here")
     args = p.parse_args(argv)
     suite = load_suite(seeds=1)
@@ -146,7 +148,8 @@ def main(argv: list[str] | None = None) -> int:
     for spec in args.planners:
         mpc = PreviewMPC(horizon=spec["horizon"], maxiter=spec["maxiter"], road="scenarios", scenarios=spec["futures"],
                          futures=spec["draw"])
-        drawn = "sampled" if spec["draw"] == "sampled" else "principal-shape"
+        drawn = {"sampled": "sampled", "principal": "principal-shape",
+                 "conditioned": "principal-shape, conditioned on the road's last 100 ms,"}[spec["draw"]]
         label = (f"MPC, no preview: {spec['futures']} {drawn} road futures, one plan for all, "
                  f"{spec['maxiter']} iterations a plan")
         rows.append(row(label, spec["horizon"], returns(mpc, cfg), f"{mpc.ms_per_step:.1f} ms"))

@@ -286,13 +286,79 @@ def test_principal_road_futures_are_the_increments_leading_shapes_in_mirrored_pa
     assert futures.rng.bit_generator.state == state
     lam6, phi6 = np.linalg.eigh(moment[:6, :6])
     np.testing.assert_allclose(z.T @ z / 8, phi6[:, -4:] * lam6[-4:] @ phi6[:, -4:].T, atol=1e-12 * lam[-1])
-    with pytest.raises(OracleError, match="futures must be one of sampled, principal, got 'sobol'"):
+    with pytest.raises(OracleError, match="futures must be one of sampled, principal, conditioned, got 'sobol'"):
         RoadFutures(road, 8, np.random.default_rng(0), "sobol")
-    with pytest.raises(OracleError, match="futures must be one of sampled, principal, got 'sobol'"):
+    with pytest.raises(OracleError, match="futures must be one of sampled, principal, conditioned, got 'sobol'"):
         PreviewMPC(horizon=5, road="scenarios", futures="sobol")
     with pytest.raises(OracleError, match="futures 'principal' shape the road futures of road 'scenarios', got"):
         PreviewMPC(horizon=5, road="hold", futures="principal")
     assert PreviewMPC(horizon=5, road="scenarios", futures="principal").name == "mpc-H5-scenarios8-principal"
+
+
+def test_conditioned_road_futures_centre_on_the_forecast_from_the_road_just_driven():
+    """futures="conditioned": the principal sigma-point set of the increments given the road's last
+    PAST_SAMPLES heights, about their conditional mean; on the road itself (not the windows it was
+    estimated from) that centre forecasts the next 10 ms far better than the present height held, and the
+    MPC hands it the road its car has just driven."""
+    from agents.mpc import PreviewMPC
+    from agents.road_futures import CONDITIONED_WINDOWS, PAST_SAMPLES, RoadFutures
+    from agents.rollout import run_episodes
+    from mr_suspension_env.roads import ISO8608Road
+
+    road = ISO8608Road(road_class="C", speed=20.0, duration=10.0, seed=3)
+    dt, n, P = 0.0025, 101, PAST_SAMPLES
+    futures = RoadFutures(road, 8, np.random.default_rng(0), "conditioned")
+    past, present = road.samples(5.0 - P * dt, dt, P), float(road.samples(5.0, dt, 1)[0])
+    x = futures.sample(present, n, dt, past)
+    assert x.shape == (8, n) and np.all(x[:, 0] == present)
+    centre = 0.5 * (x[0::2] + x[1::2])
+    np.testing.assert_allclose(centre, np.tile(centre[0], (4, 1)), atol=1e-15)
+    # the conditional mean and moment from the joint moment of the same windows, estimated afresh
+    again = RoadFutures(road, 8, np.random.default_rng(0))
+    w = np.stack([again._window(j % again.pairs, P + n, dt) for j in range(CONDITIONED_WINDOWS)])
+    w -= w[:, P:P + 1]
+    m = w.T @ w / CONDITIONED_WINDOWS
+    # the least-squares gain with the module's ridge (1e-10 of the past's mean variance: close samples of a
+    # smooth road are nearly collinear, and the gain's small directions are not determined without it)
+    gain = np.linalg.solve(m[:P, :P] + 1e-10 * np.trace(m[:P, :P]) / P * np.eye(P), m[P:, :P].T).T
+    np.testing.assert_allclose(centre[0], present + gain @ (past - present), atol=1e-9 * np.abs(past - present).max())
+    cond = m[P:, P:] - gain @ m[P:, :P].T
+    lam, phi = np.linalg.eigh(cond)
+    inc = x[0::2] - centre[0]
+    np.testing.assert_allclose(inc.T @ inc / 4, phi[:, -4:] * lam[-4:] @ phi[:, -4:].T, atol=1e-6 * lam[-1])
+    assert np.trace(cond) < 0.95 * np.trace(m[P:, P:])  # the past tells the plan something over the horizon
+    # on the road's own realisation, at 200 times: the centre's error over the next 10 ms against the held height's
+    err_c, err_h = [], []
+    for t in np.linspace(1.0, 9.0, 200):
+        now, before = road.samples(t, dt, 5), road.samples(t - P * dt, dt, P)
+        ahead = futures.sample(float(now[0]), n, dt, before)
+        err_c.append(np.mean((0.5 * (ahead[0] + ahead[1]))[1:5] - now[1:]) ** 2)
+        err_h.append(np.mean(now[1:] - now[0]) ** 2)
+    assert np.mean(err_c) < 0.1 * np.mean(err_h)
+    with pytest.raises(OracleError, match=f"futures 'conditioned' need the road's last {P} heights, got None"):
+        futures.sample(present, n, dt)
+    with pytest.raises(OracleError, match=rf"need the road's last {P} heights, got \(3,\)"):
+        futures.sample(present, n, dt, past[:3])
+    # the MPC conditions each plan on its car's road up to the present sample
+    calls = []
+
+    class Seen(RoadFutures):
+        def sample(self, present, n, dt, past=None):
+            calls.append((present, past))
+            return super().sample(present, n, dt, past)
+
+    mpc = PreviewMPC(horizon=5, maxiter=3, road="scenarios", futures="conditioned")
+    assert mpc.name == "mpc-H5-scenarios8-conditioned"
+    import agents.mpc as mpc_module
+    original, mpc_module.RoadFutures = mpc_module.RoadFutures, Seen
+    try:
+        ret = run_episodes(mpc, scenario_config(None, "v0", 0.1), 1, 0, roads=[road])[0][0]
+    finally:
+        mpc_module.RoadFutures = original
+    assert math.isfinite(ret) and len(calls) == 10
+    for k, (now, before) in enumerate(calls):  # the kernel's road grid is dt = half the 5 ms substep
+        np.testing.assert_allclose(np.append(before, now), road.samples(0.01 * k - P * dt, dt, P + 1),
+                                   rtol=0, atol=1e-12 * np.abs(past).max())
 
 
 def test_scenario_mpc_plans_over_sampled_futures_and_reduces_to_the_hold_mpc_on_the_held_road():
