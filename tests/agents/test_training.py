@@ -313,3 +313,8 @@ def test_the_no_preview_dagger_ablations_each_change_only_what_they_are_named_fo
                                 env_id="MRQuarterCar-v0")
     assert {k: v for k, v in both.items() if cost.get(k) != v} == {"running_rms": [3.0]}
     check_dagger(both, "dagger_principal_cost_rms.yml")
+    conditioned = load_hyperparameters("dagger", ROOT / "configs/ablations/dagger_conditioned_cost.yml",
+                                       env_id="MRQuarterCar-v0")
+    assert {k: v for k, v in conditioned.items() if cost.get(k) != v} == {
+        "expert": {**cost["expert"], "futures": "conditioned"}}
+    check_dagger(conditioned, "dagger_conditioned_cost.yml")
