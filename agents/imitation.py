@@ -22,6 +22,13 @@ network is fitted to ½·MSE + ½·C, where C is the plan's local cost of the er
 command, a the label): ½·max(−H, 0)·e², plus |g| times the part of e that leaves a bound the label sits at
 (the plan's return falls that way at the rate g), C divided by the mean of max(−H, 0) over the labels so
 that both halves are of a size. The default ``loss: mse`` is the plain fit.
+
+``frame_stack: k`` lets the network read its last k observations, as a PPO run's does (SB3's
+``VecFrameStack`` layout over the normalised observations, zeros before an episode's first; acted on by
+``policies.TrainedPolicy`` the same way): the dataset keeps each step's own observation, and the fit
+stacks each episode's, normalised by the statistics of the single observations. A short history tells
+the network rates its sensors do not read directly, such as the tire's deflection rate (the wheel's and
+the body's accelerations give the tire force).
 """
 
 from __future__ import annotations
@@ -37,6 +44,7 @@ import numpy as np
 from mr_suspension_env.config import episode_steps, merge_config
 from mr_suspension_env.tasks import PREVIEW_STEPS, task_config
 
+from .policies import push_frame
 from .sensor_history import RunningRMS, history_vec_env, run_running_rms
 from .training import (
     BEST_NORMALIZE,
@@ -53,7 +61,7 @@ from .training import (
 # up to whole rounds of n_envs episodes), the network and its fit, the expert's settings.
 DAGGER_KEYS = {"n_timesteps", "policy", "n_envs", "normalize", "env_config", "eval_episodes", "policy_kwargs",
                "expert", "epochs", "batch_size", "learning_rate", "eval_freq", "checkpoint_freq", "running_rms",
-               "loss"}
+               "loss", "frame_stack"}
 BOUND_TOLERANCE = 1e-6  # V: a label this close to the damper's range's end sits at the bound
 LOSSES = ("mse", "cost")  # the fit: mean squared error, or half of it and half the expert's cost (module doc)
 DEFAULT_EXPERT = {"horizon": PREVIEW_STEPS, "replan": 1, "maxiter": 20}
@@ -91,18 +99,37 @@ def check_dagger(hp: Mapping[str, Any], source: str) -> None:
 
 class _Learner:
     """The fitted policy behind ``predict`` (raw observations in, volts out), as ``policies.TrainedPolicy``:
-    with ``running_rms``, its features of the readings so far (cleared by :meth:`begin_episodes`)."""
+    with ``running_rms``, its features of the readings so far, with ``frame_stack`` its last normalised
+    observations (both cleared by :meth:`begin_episodes`)."""
 
-    def __init__(self, model, normalizer, history: RunningRMS | None) -> None:
-        self.model, self.normalizer, self.history = model, normalizer, history
+    def __init__(self, model, normalizer, history: RunningRMS | None, frame_stack: int = 1) -> None:
+        self.model, self.normalizer, self.history, self.frame_stack = model, normalizer, history, frame_stack
+        self._stack: np.ndarray | None = None
 
     def begin_episodes(self, venv=None) -> None:
+        self._stack = None
         if self.history is not None:
             self.history.reset()
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         obs = observation if self.history is None else self.history(observation)
-        return self.model.predict(self.normalizer.normalize_obs(obs), deterministic=True)
+        obs = self.normalizer.normalize_obs(obs)
+        if self.frame_stack > 1:
+            self._stack = obs = push_frame(self._stack, obs, self.frame_stack)
+        return self.model.predict(obs, deterministic=True)
+
+
+def stack_episodes(x: np.ndarray, cars: int, steps: int, k: int) -> np.ndarray:
+    """(N, k·D): each row of ``x`` (N, D; rounds of ``steps`` steps of ``cars`` cars, step-major, one
+    episode per car and round, as :func:`_collect` records them) with the k − 1 before it in its episode
+    ahead of it, zeros before the episode's first (``push_frame``'s layout)."""
+    d = x.shape[1]
+    eps = x.reshape(-1, steps, cars, d)
+    out = np.zeros((*eps.shape[:3], k * d), dtype=np.float32)
+    for j in range(k):  # block j holds the observation k − 1 − j steps back
+        lag = k - 1 - j
+        out[:, lag:, :, j * d:(j + 1) * d] = eps[:, : steps - lag]
+    return out.reshape(-1, k * d)
 
 
 def _collect(setup: RunSetup, cfg: Mapping[str, Any], learner: _Learner | None, seed: int) -> tuple[np.ndarray, ...]:
@@ -160,11 +187,12 @@ def _fit(setup: RunSetup, cfg: Mapping[str, Any], x: np.ndarray, y: np.ndarray, 
     :func:`cost_loss`; returns it with the last epoch's mean loss (V², or the cost loss's)."""
     import torch
     from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import VecNormalize
+    from stable_baselines3.common.vec_env import VecFrameStack, VecNormalize
 
     from mr_suspension_env.sb3_vec_env import SB3VecEnv
 
     hp = setup.hp
+    frames = int(hp.get("frame_stack", 1))
     venv = SB3VecEnv(vector_env_class(setup.env_id)(1, config=dict(cfg)))
     history = run_running_rms(hp, hp.get("env_config"), setup.env_id)
     if history is not None:  # the network's observation space: the readings and their features
@@ -172,10 +200,14 @@ def _fit(setup: RunSetup, cfg: Mapping[str, Any], x: np.ndarray, y: np.ndarray, 
     env = VecNormalize(venv, training=False, norm_reward=False)
     env.obs_rms.mean, env.obs_rms.var = x.mean(0, dtype=np.float64), x.var(0, dtype=np.float64)
     env.obs_rms.count = len(x)
-    model = PPO(hp.get("policy", "MlpPolicy"), env, seed=setup.seed * 1000 + k, device="cpu",
-                policy_kwargs=dict(hp.get("policy_kwargs", {})))
+    # the network's observation space: the normalised observations, stacked (the normaliser's stay single)
+    model = PPO(hp.get("policy", "MlpPolicy"), VecFrameStack(env, frames) if frames > 1 else env,
+                seed=setup.seed * 1000 + k, device="cpu", policy_kwargs=dict(hp.get("policy_kwargs", {})))
     policy = model.policy
-    xt = torch.as_tensor(env.normalize_obs(x), dtype=torch.float32)
+    xn = env.normalize_obs(x)
+    if frames > 1:
+        xn = stack_episodes(xn, setup.n_envs, episode_steps(cfg), frames)
+    xt = torch.as_tensor(xn, dtype=torch.float32)
     yt = torch.as_tensor(y[:, None], dtype=torch.float32)
     if costs is not None:
         low, high = float(env.action_space.low[0]), float(env.action_space.high[0])
@@ -199,7 +231,7 @@ def _fit(setup: RunSetup, cfg: Mapping[str, Any], x: np.ndarray, y: np.ndarray, 
             loss_sum += float(loss.detach()) * len(b)
     policy.set_training_mode(False)
     env.close()
-    return _Learner(model, env, history), loss_sum / len(xt)  # the wrapper never stepped: its windows are fresh
+    return _Learner(model, env, history, frames), loss_sum / len(xt)  # the wrapper never stepped: its windows are fresh
 
 
 def round_seed(seed: int, k: int) -> int:

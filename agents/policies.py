@@ -104,12 +104,7 @@ class TrainedPolicy:
             observation = self.history(observation)
         obs = self.normalizer.normalize_obs(observation) if self.normalizer is not None else observation
         if self.frame_stack > 1:
-            obs = np.asarray(obs, dtype=np.float32)
-            width = obs.shape[-1]
-            if self._stack is None or self._stack.shape != (*obs.shape[:-1], width * self.frame_stack):
-                self._stack = np.zeros((*obs.shape[:-1], width * self.frame_stack), dtype=np.float32)
-            self._stack = np.roll(self._stack, -width, axis=-1)  # the oldest observation out, as VecFrameStack
-            self._stack[..., -width:] = obs
+            self._stack = push_frame(self._stack, obs, self.frame_stack)
             obs = self._stack
         if self.recurrent:
             batch = np.shape(obs)[0] if np.ndim(obs) > 1 else 1
@@ -120,6 +115,19 @@ class TrainedPolicy:
             self._memory = (lstm, batch)
             return action, None
         return self.model.predict(obs, deterministic=True)
+
+
+def push_frame(stack: np.ndarray | None, obs: Any, k: int) -> np.ndarray:
+    """The stack of the last ``k`` (normalised) observations after ``obs``, laid out as SB3's
+    ``VecFrameStack`` lays them (oldest first, zeros before the first): ``stack`` moved on by one, or a
+    fresh one when it is None or of another batch size."""
+    obs = np.asarray(obs, dtype=np.float32)
+    width = obs.shape[-1]
+    if stack is None or stack.shape != (*obs.shape[:-1], width * k):
+        stack = np.zeros((*obs.shape[:-1], width * k), dtype=np.float32)
+    stack = np.roll(stack, -width, axis=-1)  # the oldest observation out, as VecFrameStack
+    stack[..., -width:] = obs
+    return stack
 
 
 @dataclass(frozen=True)

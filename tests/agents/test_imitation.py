@@ -122,6 +122,7 @@ def test_dagger_seed_sets_on_the_preview_task_are_evaluated_with_its_observation
     ({"epochs": 0}, "epochs must be a positive integer"),
     ({"normalize": False}, "normalize must be true for dagger"),
     ({"loss": "huber"}, "loss must be one of mse, cost for dagger, got 'huber'"),
+    ({"frame_stack": 0}, "frame_stack must be a positive integer, got 0"),
     ({"env_config": {"observation": {"preview_steps": -1}}},
      "env_config: config 'observation.preview_steps' must be a non-negative integer"),
 ])
@@ -284,4 +285,39 @@ def test_a_cost_weighted_dagger_run_keeps_the_experts_costs_with_its_labels(tmp_
     assert data["slopes"].shape == data["commands"].shape == (400,) and np.isfinite(data["curvatures"]).all()
     value, info = _validation_return(tmp_path / "r")
     assert info["hyperparameters"]["loss"] == "cost"
+    assert value == pytest.approx(info["best_validation_return"], rel=1e-9)
+
+
+def test_stacked_episodes_are_what_the_acting_policy_stacks_step_by_step():
+    """The fit's stacks (agents.imitation.stack_episodes, from the dataset's step-major rounds) are the
+    ones ``push_frame`` builds while the policy acts: oldest first, zeros before an episode's first step."""
+    from agents.imitation import stack_episodes
+    from agents.policies import push_frame
+
+    rng = np.random.default_rng(0)
+    rounds, steps, cars, d, k = 2, 7, 3, 4, 3
+    x = rng.normal(size=(rounds * steps * cars, d)).astype(np.float32)
+    got = stack_episodes(x, cars, steps, k).reshape(rounds, steps, cars, k * d)
+    for r in range(rounds):
+        stack = None
+        for t in range(steps):
+            stack = push_frame(stack, x.reshape(rounds, steps, cars, d)[r, t], k)
+            np.testing.assert_array_equal(got[r, t], stack)
+    assert np.all(got[:, 0, :, : (k - 1) * d] == 0.0) and np.all(got[:, 1, :, :d] == 0.0)
+
+
+def test_a_dagger_run_with_a_frame_stack_acts_on_the_stack_it_was_fitted_on(tmp_path):
+    """frame_stack on the sensors-only task, with running_rms as well: the network reads its last three
+    (normalised) observations with their features, and the run folder loaded as evaluate.py loads it
+    reproduces its recorded validation return (the fit's stacks and the loader's agree)."""
+    from stable_baselines3 import PPO
+
+    cfg = _config(tmp_path, "MRQuarterCar-v0", frame_stack=3, running_rms=[0.1])
+    res = train_cli("--algo", "dagger", "--env-id", "MRQuarterCar-v0", "--config", str(cfg), "--run-dir",
+                    str(tmp_path / "r"))
+    assert res.returncode == 0, res.stderr
+    value, info = _validation_return(tmp_path / "r")
+    assert info["hyperparameters"]["frame_stack"] == 3
+    assert PPO.load(tmp_path / "r" / "best_model.zip", device="cpu").observation_space.shape == (3 * 12,)
+    assert np.load(tmp_path / "r" / "dagger_dataset.npz")["observations"].shape == (400, 12)  # single steps kept
     assert value == pytest.approx(info["best_validation_return"], rel=1e-9)
