@@ -9,6 +9,10 @@ from __future__ import annotations
 import functools
 import json
 import multiprocessing
+import os
+import signal
+import threading
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
@@ -17,6 +21,22 @@ from typing import Any
 from .training import ENV_ID, _algo_class, load_hyperparameters, train
 
 MANIFEST = "seeds.json"
+
+
+PARENT_POLL_S = 1.0  # how often a worker looks whether the process that started it is still there
+
+
+def end_with_parent(parent: int) -> None:
+    """A worker's initializer: end the worker (SIGTERM to itself) once the process that started it,
+    ``parent``, is gone. A SIGTERM or SIGKILL to ``train.py --seeds`` kills only that process; without
+    this its workers go on training as orphans, holding the cores, with nobody to record their seeds."""
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL_S)
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    threading.Thread(target=watch, name="end-with-parent", daemon=True).start()
 
 
 def member_dir(set_dir: Path, seed: int) -> Path:
@@ -117,7 +137,8 @@ def train_seeds(
                 errors[job["seed"]] = f"{type(exc).__name__}: {exc}"
     else:
         # spawn: a fresh interpreter per worker (torch and numba threads do not survive a fork well)
-        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                                 initializer=end_with_parent, initargs=(os.getpid(),)) as pool:
             futures = {pool.submit(_train_one, job): job["seed"] for job in jobs}
             for fut in as_completed(futures):
                 seed = futures[fut]

@@ -106,3 +106,43 @@ def test_evaluate_reports_the_spread_across_seeds(seed_set):
     assert float(mean) == pytest.approx(np.mean(list(per_seed.values())), rel=1e-3)
     sd = float(re.search(r"sd ([-\d.e+]+)", rest).group(1))
     assert sd == pytest.approx(np.std(list(per_seed.values()), ddof=1), rel=0.05)
+
+
+def _gone(pid: int) -> bool:
+    """The process has ended (a zombie nobody reaps counts: it runs nothing)."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except FileNotFoundError:
+        return True
+    return "\nState:\tZ" in status
+
+
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads process states from /proc (Linux)")
+def test_seed_workers_end_when_the_process_that_started_them_is_killed(tmp_path):
+    """``train.py --seeds … --workers K`` killed by SIGKILL (or SIGTERM) cannot pass it on: its workers
+    must not train on as orphans. A pool built as multi_seed builds it, its worker busy, its parent killed."""
+    import os
+    import signal
+    import time
+
+    script = tmp_path / "parent.py"
+    script.write_text(
+        "import multiprocessing, os, sys, time\n"
+        "from concurrent.futures import ProcessPoolExecutor\n"
+        f"sys.path.insert(0, {str(ROOT)!r})\n"
+        "from agents.multi_seed import end_with_parent\n"
+        "if __name__ == '__main__':\n"
+        "    pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context('spawn'), "
+        "initializer=end_with_parent, initargs=(os.getpid(),))\n"
+        "    print(pool.submit(os.getpid).result(), flush=True)\n"
+        "    pool.submit(time.sleep, 600)\n"
+        "    time.sleep(600)\n")
+    with subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True) as parent:
+        worker = int(parent.stdout.readline())
+        assert not _gone(worker)
+        os.kill(parent.pid, signal.SIGKILL)
+        parent.wait(timeout=30)
+        deadline = time.monotonic() + 30
+        while not _gone(worker) and time.monotonic() < deadline:
+            time.sleep(0.1)  # the worker looks for its parent once a second (multi_seed.PARENT_POLL_S)
+        assert _gone(worker), f"worker {worker} still runs after its parent was killed"
