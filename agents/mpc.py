@@ -31,7 +31,8 @@ their future, so it plans as if it will adapt perfectly and does worse than one 
 road's increments instead of random windows (:class:`RoadFutures`): no sampling noise from one plan to
 the next, and with 8 of them the hedge beats 32 random ones. ``futures="conditioned"`` conditions those
 shapes and their centre on the road the car has just driven (its last 100 ms, from the car's own road:
-causal information, which a controller without preview reads from its wheel; :class:`RoadFutures`).
+causal information, which a controller without preview reads from its wheel; :class:`RoadFutures`), on
+the kernel's grid or, with ``past_stride=4``, at the control steps only.
 
 ``label_costs=True`` also records, at every plan, what a different first command would cost the plan:
 :attr:`slopes` and :attr:`curvatures`, the slope and curvature of the planned (mean) return in the first
@@ -70,7 +71,7 @@ class PreviewMPC:
 
     def __init__(self, horizon: int = 50, replan: int = 1, maxiter: int = 20, road: str = "preview",
                  scenarios: int = 8, recourse: bool = False, seed: int = 0, futures: str = "sampled",
-                 label_costs: bool = False) -> None:
+                 label_costs: bool = False, past_stride: int = 1) -> None:
         for name, value in (("horizon", horizon), ("replan", replan), ("maxiter", maxiter),
                             ("scenarios", scenarios)):
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
@@ -91,12 +92,16 @@ class PreviewMPC:
         if label_costs and (recourse or replan != 1):  # a cost for every label: a plan at every step, one tail
             raise OracleError(f"mpc label costs need a plan every step (replan 1) and one tail for all futures (no "
                               f"recourse), got replan {replan}, recourse {recourse}")
-        self.label_costs = bool(label_costs)
+        if past_stride != 1 and futures != "conditioned":
+            raise OracleError(f"mpc past_stride thins the past of futures 'conditioned', got futures {futures!r}")
+        RoadFutures.check_stride(past_stride)
+        self.label_costs, self.past_stride = bool(label_costs), int(past_stride)
         self.horizon, self.replan, self.maxiter, self.road = int(horizon), int(replan), int(maxiter), road
         self.scenarios, self.recourse, self.seed, self.kind = int(scenarios), bool(recourse), int(seed), futures
         suffix = {"preview": "", "hold": "-hold",
                   "scenarios": f"-scenarios{self.scenarios}" + ("-tree" if self.recourse else "")
-                  + ("" if futures == "sampled" else f"-{futures}")}[road]
+                  + ("" if futures == "sampled" else f"-{futures}")
+                  + (f"{past_stride}" if past_stride != 1 else "")}[road]
         self.name = f"mpc-H{self.horizon}" + (f"-every{self.replan}" if self.replan > 1 else "") + suffix
         self._options = {"maxiter": self.maxiter, "ftol": 1e-10, "gtol": 1e-8}  # each plan's L-BFGS-B run
         self.venv = None
@@ -118,7 +123,7 @@ class PreviewMPC:
         """Sampled futures of car i's road over the horizon ``road`` (from its present height road[0])."""
         own = self.venv.batch.roads[i]
         if i not in self.futures or self.futures[i].road is not own:
-            self.futures[i] = RoadFutures(own, self.scenarios, self.rng, self.kind)
+            self.futures[i] = RoadFutures(own, self.scenarios, self.rng, self.kind, self.past_stride)
         dt = 0.5 * self.venv.batch.h
         past = None
         if self.kind == "conditioned":  # the road's last heights before now, on the buffer's grid

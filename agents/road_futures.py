@@ -51,11 +51,16 @@ class RoadFutures:
     are not a random walk's at short range: on the suite's roads 50 ms of the past explain 6–24 % of the
     variance of the increments over a 25-step horizon (100 ms: 10–27 %; the more the slower the car), and
     nearly all of it over the next 10 ms: the road's present trend, which the unconditioned shapes
-    centre away."""
+    centre away. ``past_stride`` s conditions on every s-th of those heights only, counted back from the
+    present (4: the control steps' on the default grid, what sensors read at the control rate)."""
 
-    def __init__(self, road: Any, count: int, rng: np.random.Generator, kind: str = "sampled") -> None:
+    def __init__(self, road: Any, count: int, rng: np.random.Generator, kind: str = "sampled",
+                 past_stride: int = 1) -> None:
         if kind not in FUTURES:
             raise OracleError(f"mpc futures must be one of {', '.join(FUTURES)}, got {kind!r}")
+        self.check_stride(past_stride)
+        # the past heights conditioned on: every past_stride-th back from the present (which is index P)
+        self.past_rows = np.arange(PAST_SAMPLES - past_stride, -1, -past_stride)[::-1]
         iso = road
         if isinstance(road, CompositeRoad):  # a training road: ISO 8608 with a bump no forecast foresees
             parts = [p for p in road.parts if isinstance(p, (ISO8608Road, ISO8608BankRoad))]
@@ -78,6 +83,12 @@ class RoadFutures:
         else:
             seeds = [int(s) for s in rng.integers(0, 2**31, 2 * self.pairs) if int(s) != iso.seed][: self.pairs]
             self.roads = [dataclasses.replace(iso, seed=s) for s in seeds]
+
+    @staticmethod
+    def check_stride(past_stride: Any) -> None:
+        if isinstance(past_stride, bool) or not isinstance(past_stride, (int, np.integer)) or not (
+                1 <= past_stride <= PAST_SAMPLES):
+            raise OracleError(f"mpc past_stride must be an integer from 1 to {PAST_SAMPLES}, got {past_stride!r}")
 
     def _window(self, k: int, n: int, dt: float) -> np.ndarray:
         if self.bank is not None:
@@ -106,10 +117,11 @@ class RoadFutures:
         future = moment[past: past + n, past: past + n]
         with one_blas_thread():
             if past:
-                cross, own = moment[past: past + n, :past], moment[:past, :past]
+                rows = self.past_rows
+                cross, own = moment[past: past + n, rows], moment[np.ix_(rows, rows)]
                 # a smooth road's close samples are nearly collinear: a ridge of 1e-10 of the mean variance
                 # keeps the solve well posed without moving the gain
-                ridge = 1e-10 * np.trace(own) / past * np.eye(past)
+                ridge = 1e-10 * np.trace(own) / rows.size * np.eye(rows.size)
                 gain = np.linalg.solve(own + ridge, cross.T).T
                 self._gains[n, dt] = gain
                 future = future - gain @ cross.T
@@ -135,7 +147,7 @@ class RoadFutures:
             if past is None or np.shape(past) != (PAST_SAMPLES,):
                 raise OracleError(f"mpc futures 'conditioned' need the road's last {PAST_SAMPLES} heights, got "
                                   f"{None if past is None else np.shape(past)}")
-            present = present + self._gains[n, dt] @ (np.asarray(past, dtype=float) - present)
+            present = present + self._gains[n, dt] @ (np.asarray(past, dtype=float)[self.past_rows] - present)
         for k in range(self.pairs):
             if shapes is None:
                 x = self._window(k, n, dt)

@@ -335,6 +335,22 @@ def test_conditioned_road_futures_centre_on_the_forecast_from_the_road_just_driv
         err_c.append(np.mean((0.5 * (ahead[0] + ahead[1]))[1:5] - now[1:]) ** 2)
         err_h.append(np.mean(now[1:] - now[0]) ** 2)
     assert np.mean(err_c) < 0.1 * np.mean(err_h)
+    # past_stride 4: conditioned on every fourth height back from the present only (the control steps')
+    thin = RoadFutures(road, 8, np.random.default_rng(0), "conditioned", past_stride=4)
+    rows = np.arange(P - 4, -1, -4)[::-1]
+    own = m[np.ix_(rows, rows)]
+    gain4 = np.linalg.solve(own + 1e-10 * np.trace(own) / rows.size * np.eye(rows.size), m[P:, rows].T).T
+    x4 = thin.sample(present, n, dt, past)
+    np.testing.assert_allclose(0.5 * (x4[0] + x4[1]), present + gain4 @ (past[rows] - present),
+                               atol=1e-9 * np.abs(past - present).max())
+    np.testing.assert_array_equal(thin.sample(present, n, dt, np.where(np.isin(np.arange(P), rows), past, 9.0)), x4)
+    for bad in (0, P + 1, 2.0, True):
+        with pytest.raises(OracleError, match=f"past_stride must be an integer from 1 to {P}, got {bad!r}"):
+            PreviewMPC(horizon=5, road="scenarios", futures="conditioned", past_stride=bad)
+    with pytest.raises(OracleError, match="past_stride thins the past of futures 'conditioned', got futures 'princ"):
+        PreviewMPC(horizon=5, road="scenarios", futures="principal", past_stride=4)
+    assert PreviewMPC(horizon=5, road="scenarios", futures="conditioned", past_stride=4).name == (
+        "mpc-H5-scenarios8-conditioned4")
     with pytest.raises(OracleError, match=f"futures 'conditioned' need the road's last {P} heights, got None"):
         futures.sample(present, n, dt)
     with pytest.raises(OracleError, match=rf"need the road's last {P} heights, got \(3,\)"):
