@@ -40,6 +40,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    "futures as random windows of other roads (default), the road increments' principal shapes "
                    "(row mpc-H<n>-scenarios<N>-principal) or those given the road's last 100 ms "
                    "(conditioned; row ...-conditioned)")
+    p.add_argument("--mpc-past-stride", type=int, default=1, help="with --mpc-futures conditioned: condition on "
+                   "every N-th road height of the last 100 ms only (4: the control steps'; row ...-conditioned4)")
     p.add_argument("--oracle-cache", default="default", help="folder of the oracle's cached optima (policy "
                    "'oracle'; default $MR_SUSPENSION_CACHE/oracle or ~/.cache/mr-suspension-env/oracle); "
                    "'none': no cache")
@@ -78,7 +80,7 @@ def run(args: argparse.Namespace, command: str | None = None) -> int:
             raise EvaluationError(f"--workers must be a positive integer, got {args.workers}")
         mpc = {"horizon": args.mpc_horizon, "replan": args.mpc_replan, "maxiter": args.mpc_maxiter,
                "road": args.mpc_road, "scenarios": args.mpc_scenarios, "recourse": args.mpc_tree,
-               "futures": args.mpc_futures}
+               "futures": args.mpc_futures, "past_stride": args.mpc_past_stride}
         cache = None if args.oracle_cache.lower() == "none" else args.oracle_cache
         out = evaluate(args.policies, args.suite, args.seeds, args.out, args.scenarios, args.force, command,
                        progress=not args.no_progress, env_config=env_config, model=args.model, mpc=mpc,
