@@ -75,13 +75,14 @@ def _extra_policies(names: list[str], model: str) -> list[tuple[str, object]]:
     return out
 
 
-PLANNER_KEYS = ("futures", "horizon", "maxiter")
+PLANNER_KEYS = ("futures", "horizon", "maxiter", "stride")
 
 
 def planner_spec(text: str) -> dict[str, int | str]:
-    """``futures=N[,horizon=H][,maxiter=M][,draw=D]`` → those settings (horizon ``HOLD_HORIZON``, maxiter 20
-    and draw "sampled" by default); an unknown key or a bad value is an argparse error naming it."""
-    spec: dict[str, int | str] = {"horizon": HOLD_HORIZON, "maxiter": 20, "draw": "sampled"}
+    """``futures=N[,horizon=H][,maxiter=M][,draw=D][,stride=S]`` → those settings (horizon ``HOLD_HORIZON``,
+    maxiter 20, draw "sampled" and stride 1 (draw=conditioned's past_stride) by default); an unknown key or a
+    bad value is an argparse error naming it."""
+    spec: dict[str, int | str] = {"horizon": HOLD_HORIZON, "maxiter": 20, "draw": "sampled", "stride": 1}
     for part in text.split(","):
         key, _, value = part.partition("=")
         if key == "draw" and value in FUTURES:
@@ -94,6 +95,8 @@ def planner_spec(text: str) -> dict[str, int | str]:
         spec[key] = int(value)
     if "futures" not in spec:
         raise argparse.ArgumentTypeError(f"{text!r}: a planner needs futures=N")
+    if spec["stride"] != 1 and spec["draw"] != "conditioned":
+        raise argparse.ArgumentTypeError(f"{text!r}: stride=S thins the past of draw=conditioned only")
     return spec
 
 
@@ -147,9 +150,11 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(row(f"MPC, no preview: {label}", HOLD_HORIZON, returns(mpc, cfg), f"{mpc.ms_per_step:.1f} ms"))
     for spec in args.planners:
         mpc = PreviewMPC(horizon=spec["horizon"], maxiter=spec["maxiter"], road="scenarios", scenarios=spec["futures"],
-                         futures=spec["draw"])
+                         futures=spec["draw"], past_stride=spec["stride"])
         drawn = {"sampled": "sampled", "principal": "principal-shape",
-                 "conditioned": "principal-shape, conditioned on the road's last 100 ms,"}[spec["draw"]]
+                 "conditioned": "principal-shape, conditioned on the road's last 100 ms"
+                 + (f" (every {spec['stride']}th sample)," if spec["stride"] != 1 else " (every 2.5 ms sample),")
+                 }[spec["draw"]]
         label = (f"MPC, no preview: {spec['futures']} {drawn} road futures, one plan for all, "
                  f"{spec['maxiter']} iterations a plan")
         rows.append(row(label, spec["horizon"], returns(mpc, cfg), f"{mpc.ms_per_step:.1f} ms"))
