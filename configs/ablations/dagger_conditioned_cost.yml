@@ -3,7 +3,8 @@
 # road_futures.py): the principal shapes and their centre given the road's last 100 ms, so the expert's plan
 # follows the road's present trend instead of hedging about the present height. The expert alone, on the 9 ISO
 # episodes of docs/learned_controllers.md's headroom table: +9.8 % over the law against the unconditioned
-# expert's +6.0 % (2026-12-24).
+# expert's +6.0 %, +9.3 % on the suite (2026-12-24). Its students do not learn it: the first round's -3959 / -3986
+# on the validation roads (the law -3923, the unconditioned expert's students -3732); the runs were stopped there.
 # `python train.py --algo dagger --env-id MRQuarterCar-v0 --config configs/ablations/dagger_conditioned_cost.yml --seeds 0 1 2 3 4 --run-dir runs/dagger_conditioned_cost_seeds`
 default:
   policy: MlpPolicy

@@ -318,3 +318,8 @@ def test_the_no_preview_dagger_ablations_each_change_only_what_they_are_named_fo
     assert {k: v for k, v in conditioned.items() if cost.get(k) != v} == {
         "expert": {**cost["expert"], "futures": "conditioned"}}
     check_dagger(conditioned, "dagger_conditioned_cost.yml")
+    thinned = load_hyperparameters("dagger", ROOT / "configs/ablations/dagger_conditioned4_cost.yml",
+                                   env_id="MRQuarterCar-v0")
+    assert {k: v for k, v in thinned.items() if conditioned.get(k) != v} == {
+        "expert": {**conditioned["expert"], "past_stride": 4}}
+    check_dagger(thinned, "dagger_conditioned4_cost.yml")
