@@ -292,34 +292,22 @@ def test_the_no_preview_dagger_ablations_each_change_only_what_they_are_named_fo
     from agents.imitation import check_dagger
     from agents.training import load_hyperparameters
 
-    shipped = load_hyperparameters("dagger", env_id="MRQuarterCar-v0")
-    ablation = load_hyperparameters("dagger", ROOT / "configs/ablations/dagger_no_preview_expert.yml",
-                                    env_id="MRQuarterCar-v0")
-    assert {k: v for k, v in ablation.items() if shipped.get(k) != v} == {
-        "expert": {**shipped["expert"], "road": "scenarios", "scenarios": 8}}
-    check_dagger(ablation, "dagger_no_preview_expert.yml")
-    principal = load_hyperparameters("dagger", ROOT / "configs/ablations/dagger_no_preview_principal.yml",
-                                     env_id="MRQuarterCar-v0")
-    assert {k: v for k, v in principal.items() if ablation.get(k) != v} == {
-        "expert": {**ablation["expert"], "futures": "principal"}}
-    check_dagger(principal, "dagger_no_preview_principal.yml")
-    cost = load_hyperparameters("dagger", ROOT / "configs/ablations/dagger_principal_cost.yml",
-                                env_id="MRQuarterCar-v0")
-    assert {k: v for k, v in cost.items() if principal.get(k) != v} == {"loss": "cost"}
-    check_dagger(cost, "dagger_principal_cost.yml")
-    rms = load_hyperparameters("dagger", ROOT / "configs/ablations/dagger_principal_rms.yml", env_id="MRQuarterCar-v0")
-    assert {k: v for k, v in rms.items() if principal.get(k) != v} == {"running_rms": [3.0]}
-    both = load_hyperparameters("dagger", ROOT / "configs/ablations/dagger_principal_cost_rms.yml",
-                                env_id="MRQuarterCar-v0")
-    assert {k: v for k, v in both.items() if cost.get(k) != v} == {"running_rms": [3.0]}
-    check_dagger(both, "dagger_principal_cost_rms.yml")
-    conditioned = load_hyperparameters("dagger", ROOT / "configs/ablations/dagger_conditioned_cost.yml",
-                                       env_id="MRQuarterCar-v0")
-    assert {k: v for k, v in conditioned.items() if cost.get(k) != v} == {
-        "expert": {**cost["expert"], "futures": "conditioned"}}
-    check_dagger(conditioned, "dagger_conditioned_cost.yml")
-    thinned = load_hyperparameters("dagger", ROOT / "configs/ablations/dagger_conditioned4_cost.yml",
-                                   env_id="MRQuarterCar-v0")
-    assert {k: v for k, v in thinned.items() if conditioned.get(k) != v} == {
-        "expert": {**conditioned["expert"], "past_stride": 4}}
-    check_dagger(thinned, "dagger_conditioned4_cost.yml")
+    def expert(base, **change):
+        return lambda hp: {"expert": {**hp[base]["expert"], **change}}
+
+    # (config, the config it builds on, what it changes there); None: the shipped configs/dagger.yml
+    chain = [
+        ("dagger_no_preview_expert", None, expert(None, road="scenarios", scenarios=8)),
+        ("dagger_no_preview_principal", "dagger_no_preview_expert", expert("dagger_no_preview_expert",
+                                                                           futures="principal")),
+        ("dagger_principal_cost", "dagger_no_preview_principal", lambda hp: {"loss": "cost"}),
+        ("dagger_principal_rms", "dagger_no_preview_principal", lambda hp: {"running_rms": [3.0]}),
+        ("dagger_principal_cost_rms", "dagger_principal_cost", lambda hp: {"running_rms": [3.0]}),
+        ("dagger_conditioned_cost", "dagger_principal_cost", expert("dagger_principal_cost", futures="conditioned")),
+        ("dagger_conditioned4_cost", "dagger_conditioned_cost", expert("dagger_conditioned_cost", past_stride=4)),
+    ]
+    hp = {None: load_hyperparameters("dagger", env_id="MRQuarterCar-v0")}
+    for name, base, change in chain:
+        hp[name] = load_hyperparameters("dagger", ROOT / f"configs/ablations/{name}.yml", env_id="MRQuarterCar-v0")
+        assert {k: v for k, v in hp[name].items() if hp[base].get(k) != v} == change(hp), name
+        check_dagger(hp[name], f"{name}.yml")
