@@ -126,7 +126,8 @@ class PreviewMPC:
             self.futures[i] = RoadFutures(own, self.scenarios, self.rng, self.kind, self.past_stride)
         dt = 0.5 * self.venv.batch.h
         past = None
-        if self.kind == "conditioned":  # the road's last heights before now, on the buffer's grid
+        if self.kind == "conditioned":  # the road's last heights before now, on the buffer's grid (in an
+            # episode's first 100 ms they reach before t = 0: v1's pre-roll drove them, v0's car stood there)
             b = self.venv.batch
             now = float(b.buf_t0[i]) + int(b.offsets[i]) * dt
             past = own.samples(now - PAST_SAMPLES * dt, dt, PAST_SAMPLES)
