@@ -147,13 +147,16 @@ class RoadFutures:
             if past is None or np.shape(past) != (PAST_SAMPLES,):
                 raise OracleError(f"mpc futures 'conditioned' need the road's last {PAST_SAMPLES} heights, got "
                                   f"{None if past is None else np.shape(past)}")
-            present = present + self._gains[n, dt] @ (np.asarray(past, dtype=float)[self.past_rows] - present)
+            # the pairs mirror each other about the conditional mean (n,) instead of the present height
+            centre = present + self._gains[n, dt] @ (np.asarray(past, dtype=float)[self.past_rows] - present)
+        else:
+            centre = present
         for k in range(self.pairs):
             if shapes is None:
                 x = self._window(k, n, dt)
                 x -= x[0]
             else:
                 x = shapes[k]
-            out[2 * k] = present + x
-            out[2 * k + 1] = present - x
+            out[2 * k] = centre + x
+            out[2 * k + 1] = centre - x
         return out[: self.count]
